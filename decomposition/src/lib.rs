@@ -1,1 +1,38 @@
-pub fn placeholder() {}
+//! Slab domain decomposition over MPI, free of physics.
+//!
+//! The global `nx x ny` grid is cut into contiguous slabs of whole columns (x is the
+//! decomposed axis), one slab per rank, uneven splits allowed:
+//!
+//! ```text
+//!   y ^   rank 0     rank 1     rank 2
+//!     |  +--------+----------+--------+
+//!     |  | cols   |  cols    | cols   |
+//!     |  | 0..3   |  3..7    | 7..10  |
+//!     |  +--------+----------+--------+--> x
+//! ```
+//!
+//! Each ghosted [`Field`] owns its columns plus `ghost` columns (and rows) on every side.
+//! A side of a slab is [`Side::Physical`], [`Side::Periodic`] or [`Side::Neighbour`]; numerics
+//! call one [`Field::fill_halo`] / [`Field::accumulate_halo`] and never ask how many ranks
+//! there are. Reductions ([`Comm::ordered_sum`]) add partial sums in a fixed global order, so
+//! their result is bitwise the same for any rank count.
+
+mod comm;
+mod error;
+mod field;
+mod halo;
+mod layout;
+mod partition;
+mod points;
+
+pub use comm::{Comm, Environment};
+pub use error::DecompositionError;
+pub use field::Field;
+pub use layout::{Layout, Side, Stagger};
+pub use partition::Partition;
+pub use points::PointSet;
+
+/// Raw MPI types for the one place that needs them: collective parallel I/O.
+pub mod raw {
+    pub use mpi::topology::SimpleCommunicator;
+}

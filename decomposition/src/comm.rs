@@ -1,0 +1,207 @@
+//! The communicator and the reductions physics is allowed to use.
+//!
+//! Deterministic sums: a floating-point sum depends on the order of its terms, so a sum over
+//! ranks of per-rank partial sums changes with the rank count. [`Comm::ordered_sum`] instead
+//! gathers *parts* that the caller forms independently of the decomposition (one per grid
+//! column, one per marker, ...) and adds them on every rank in global order. Slabs are
+//! contiguous and rank-ordered, so concatenating in rank order is the global order, and the
+//! result is bitwise identical for any number of ranks (and identical on all ranks).
+
+use crate::DecompositionError;
+use mpi::collective::SystemOperation;
+use mpi::datatype::PartitionMut;
+use mpi::topology::SimpleCommunicator;
+use mpi::traits::*;
+use mpi::Count;
+
+/// Owns MPI for the lifetime of the program; drop it last (it finalises MPI).
+pub struct Environment {
+    _universe: mpi::environment::Universe,
+    comm: Comm,
+}
+
+impl Environment {
+    /// Initialises MPI (also when started without `mpirun`: a singleton run on one rank).
+    pub fn init() -> Result<Self, DecompositionError> {
+        let universe = mpi::initialize().ok_or(DecompositionError::MpiInit)?;
+        let comm = Comm::new(universe.world());
+        Ok(Self {
+            _universe: universe,
+            comm,
+        })
+    }
+
+    pub fn comm(&self) -> &Comm {
+        &self.comm
+    }
+}
+
+/// A communicator with the reductions and gathers of the decomposition layer.
+pub struct Comm {
+    world: SimpleCommunicator,
+    rank: usize,
+    size: usize,
+}
+
+impl Comm {
+    fn new(world: SimpleCommunicator) -> Self {
+        let rank = world.rank() as usize;
+        let size = world.size() as usize;
+        Self { world, rank, size }
+    }
+
+    pub fn rank(&self) -> usize {
+        self.rank
+    }
+
+    pub fn size(&self) -> usize {
+        self.size
+    }
+
+    /// Rank 0, the one that speaks in logs.
+    pub fn is_root(&self) -> bool {
+        self.rank == 0
+    }
+
+    pub fn barrier(&self) {
+        self.world.barrier();
+    }
+
+    /// The MPI communicator, for collective parallel I/O only.
+    pub fn raw(&self) -> &SimpleCommunicator {
+        &self.world
+    }
+
+    /// Global maximum (exact: max does not depend on order).
+    pub fn max(&self, x: f64) -> f64 {
+        let mut out = 0.0;
+        self.world
+            .all_reduce_into(&x, &mut out, SystemOperation::max());
+        out
+    }
+
+    /// Global minimum (exact).
+    pub fn min(&self, x: f64) -> f64 {
+        let mut out = 0.0;
+        self.world
+            .all_reduce_into(&x, &mut out, SystemOperation::min());
+        out
+    }
+
+    /// Global integer sum (exact).
+    pub fn sum_u64(&self, x: u64) -> u64 {
+        let mut out = 0u64;
+        self.world
+            .all_reduce_into(&x, &mut out, SystemOperation::sum());
+        out
+    }
+
+    /// True on every rank if `flag` is true on any rank.
+    pub fn any(&self, flag: bool) -> bool {
+        self.sum_u64(u64::from(flag)) > 0
+    }
+
+    /// Concatenation of every rank's `local` in rank order, on every rank.
+    pub fn all_gather_f64(&self, local: &[f64]) -> Vec<f64> {
+        self.all_gather(local)
+    }
+
+    /// Concatenation of every rank's `local` in rank order, on every rank.
+    pub fn all_gather_u64(&self, local: &[u64]) -> Vec<u64> {
+        self.all_gather(local)
+    }
+
+    fn all_gather<T: Equivalence + Copy + Default>(&self, local: &[T]) -> Vec<T> {
+        if self.size == 1 {
+            return local.to_vec();
+        }
+        let n = local.len() as Count;
+        let mut counts = vec![0 as Count; self.size];
+        self.world.all_gather_into(&n, &mut counts[..]);
+        let displs: Vec<Count> = counts
+            .iter()
+            .scan(0, |acc, &c| {
+                let d = *acc;
+                *acc += c;
+                Some(d)
+            })
+            .collect();
+        let total = counts.iter().sum::<Count>() as usize;
+        let mut buf = vec![T::default(); total];
+        {
+            let mut part = PartitionMut::new(&mut buf[..], &counts[..], &displs[..]);
+            self.world.all_gather_varcount_into(local, &mut part);
+        }
+        buf
+    }
+
+    /// Sum of all ranks' `parts`, added in global (rank, then local) order on every rank.
+    ///
+    /// Bitwise independent of the rank count provided the caller forms the parts
+    /// independently of the decomposition (e.g. one partial sum per grid column).
+    pub fn ordered_sum(&self, parts: &[f64]) -> f64 {
+        self.ordered_sums(parts, 1)[0]
+    }
+
+    /// Component-wise [`Comm::ordered_sum`] of `k`-tuples stored flat in `parts`.
+    pub fn ordered_sums(&self, parts: &[f64], k: usize) -> Vec<f64> {
+        assert!(
+            k > 0 && parts.len() % k == 0,
+            "parts must hold whole {k}-tuples"
+        );
+        let all = self.all_gather_f64(parts);
+        let mut sums = vec![0.0; k];
+        for tuple in all.chunks_exact(k) {
+            for (s, v) in sums.iter_mut().zip(tuple) {
+                *s += v;
+            }
+        }
+        sums
+    }
+
+    /// Sums of per-item values into `bins`, deterministic for any rank count: every rank
+    /// contributes `(key, bin, values)` items (`k` values each); all items are ordered by
+    /// `key` (unique across ranks, e.g. a global marker id) and added in that order.
+    pub fn keyed_sums(
+        &self,
+        keys: &[u64],
+        bins: &[usize],
+        values: &[f64],
+        k: usize,
+        nbins: usize,
+    ) -> Vec<f64> {
+        assert_eq!(keys.len(), bins.len());
+        assert_eq!(values.len(), keys.len() * k);
+        let all_keys = self.all_gather_u64(keys);
+        let all_bins: Vec<u64> =
+            self.all_gather_u64(&bins.iter().map(|&b| b as u64).collect::<Vec<_>>());
+        let all_vals = self.all_gather_f64(values);
+        let mut order: Vec<usize> = (0..all_keys.len()).collect();
+        order.sort_by_key(|&i| all_keys[i]);
+        let mut sums = vec![0.0; nbins * k];
+        for i in order {
+            let b = all_bins[i] as usize;
+            for c in 0..k {
+                sums[b * k + c] += all_vals[i * k + c];
+            }
+        }
+        sums
+    }
+
+    /// Rank `root`'s bytes on every rank.
+    pub fn broadcast_bytes(&self, root: usize, bytes: &[u8]) -> Vec<u8> {
+        if self.size == 1 {
+            return bytes.to_vec();
+        }
+        let proc = self.world.process_at_rank(root as i32);
+        let mut n = bytes.len() as u64;
+        proc.broadcast_into(&mut n);
+        let mut buf = if self.rank == root {
+            bytes.to_vec()
+        } else {
+            vec![0u8; n as usize]
+        };
+        proc.broadcast_into(&mut buf[..]);
+        buf
+    }
+}

@@ -8,3 +8,4 @@
 
 pub mod geometry;
 pub mod grid;
+pub mod physics;

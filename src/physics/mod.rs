@@ -1,0 +1,7 @@
+//! Physics: material properties, particles, electrostatics, Maxwell stress, hydrodynamics.
+
+mod particle;
+mod properties;
+
+pub use particle::Particle;
+pub use properties::{ElectricParams, FluidModel, FluidParams, NetFlux, EPSILON_0};

@@ -1,0 +1,298 @@
+//! PNG picture of a scalar field over the domain, like a DEP paper's field figures: a viridis
+//! colour map of cell values with a colour bar, axes in µm, particle outlines and arrows
+//! (e.g. Maxwell-stress tractions on boundary markers).
+//!
+//! ```text
+//!   +-----------------------------+  +--+
+//!   |  field colour map           |  |  | max
+//!   |     ( )  outlines, -> arrows|  |  |
+//!   |                             |  |  | min
+//!   +-----------------------------+  +--+
+//!        x (µm)                      label
+//! ```
+//!
+//! One rank draws, from globally gathered values (`Field::gather_global` order: cell `(i, j)`
+//! at `values[i * ny + j]`). Each pixel shows the cell containing its centre, so cells stay
+//! crisp at any resolution.
+
+use super::colormap::{viridis, Colormap};
+use super::error::OutputError;
+use plotters::prelude::*;
+use std::path::Path;
+
+/// A closed curve (a particle boundary), metres.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Outline {
+    pub points: Vec<[f64; 2]>,
+}
+
+/// An arrow drawn from `at` along `vector` (any unit: arrows are scaled together).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Arrow {
+    pub at: [f64; 2],
+    pub vector: [f64; 2],
+}
+
+/// What to draw; build with [`FieldPlot::cells`] and adjust the public fields.
+#[derive(Debug, Clone)]
+pub struct FieldPlot<'a> {
+    /// Cell values, `values[i * ny + j]` for cell `(i, j)`.
+    pub values: &'a [f64],
+    pub nx: usize,
+    pub ny: usize,
+    /// Domain size, metres.
+    pub width: f64,
+    pub height: f64,
+    pub title: &'a str,
+    /// Colour-bar label, e.g. "|E| (V/m)".
+    pub label: &'a str,
+    pub outlines: &'a [Outline],
+    pub arrows: &'a [Arrow],
+    /// Drawn length of the longest arrow, metres (default 6% of the width).
+    pub arrow_length: f64,
+    /// Colour range; `None`: the data's min and max.
+    pub range: Option<(f64, f64)>,
+    /// Height of the map in pixels (the width follows the domain's aspect ratio).
+    pub map_height: u32,
+}
+
+impl<'a> FieldPlot<'a> {
+    pub fn cells(values: &'a [f64], nx: usize, ny: usize, width: f64, height: f64) -> Self {
+        Self {
+            values,
+            nx,
+            ny,
+            width,
+            height,
+            title: "",
+            label: "",
+            outlines: &[],
+            arrows: &[],
+            arrow_length: 0.06 * width,
+            range: None,
+            map_height: 640,
+        }
+    }
+}
+
+/// Registers the embedded DejaVu Sans once (plotters draws no text without a font).
+pub(crate) fn ensure_font() -> Result<(), String> {
+    static FONT: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
+    let ok = FONT.get_or_init(|| {
+        plotters::style::register_font(
+            "sans-serif",
+            FontStyle::Normal,
+            include_bytes!("fonts/DejaVuSans.ttf"),
+        )
+        .is_ok()
+    });
+    if *ok {
+        Ok(())
+    } else {
+        Err("the embedded font could not be loaded".into())
+    }
+}
+
+/// Tick label: the shortest decimal of the value rounded to 6 significant digits
+/// ("0.5", "120", "2.5e-7").
+pub(crate) fn tick(v: f64) -> String {
+    let a = v.abs();
+    if v == 0.0 || !v.is_finite() {
+        return if v == 0.0 { "0".into() } else { v.to_string() };
+    }
+    let trim = |s: String| {
+        if s.contains('.') {
+            s.trim_end_matches('0').trim_end_matches('.').to_string()
+        } else {
+            s
+        }
+    };
+    if (1e-3..1e5).contains(&a) {
+        let decimals = (5 - a.log10().floor() as i32).max(0) as usize;
+        trim(format!("{v:.decimals$}"))
+    } else {
+        let s = format!("{v:.5e}");
+        let (m, e) = s.split_once('e').unwrap_or((&s, "0"));
+        format!("{}e{e}", trim(m.to_string()))
+    }
+}
+
+/// Draws `plot` into the PNG file `path`.
+pub fn plot_field(path: &Path, plot: &FieldPlot) -> Result<(), OutputError> {
+    let err = |message: String| OutputError::Plot {
+        path: path.to_path_buf(),
+        message,
+    };
+    if plot.values.len() != plot.nx * plot.ny || plot.nx == 0 || plot.ny == 0 {
+        return Err(err(format!(
+            "{} values do not fill {} x {} cells",
+            plot.values.len(),
+            plot.nx,
+            plot.ny
+        )));
+    }
+    if !(plot.width > 0.0 && plot.height > 0.0) {
+        return Err(err(format!(
+            "domain size {} x {} m is not positive",
+            plot.width, plot.height
+        )));
+    }
+    ensure_font().map_err(err)?;
+    let finite = plot.values.iter().copied().filter(|v| v.is_finite());
+    let (lo, hi) = plot.range.unwrap_or_else(|| {
+        finite.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+            (a.min(v), b.max(v))
+        })
+    });
+    let (lo, hi) = if lo.is_finite() && hi.is_finite() && hi > lo {
+        (lo, hi)
+    } else if lo.is_finite() {
+        (lo - 0.5, lo + 0.5)
+    } else {
+        (0.0, 1.0)
+    };
+    let (wu, hu) = (plot.width * 1e6, plot.height * 1e6);
+    let map_h = plot.map_height.max(100);
+    let map_w = ((map_h as f64) * plot.width / plot.height)
+        .round()
+        .max(100.0) as u32;
+    let (left, bottom, top, bar) = (100u32, 70u32, 50u32, 150u32);
+    let size = (left + map_w + 30 + bar, top + map_h + bottom);
+    let root = BitMapBackend::new(path, size).into_drawing_area();
+    let e = |x: &dyn std::fmt::Display| err(x.to_string());
+    root.fill(&WHITE).map_err(|x| e(&x))?;
+    let (main, side) = root.split_horizontally(left + map_w + 30);
+
+    let mut chart = ChartBuilder::on(&main)
+        .caption(plot.title, ("sans-serif", 22))
+        .margin_top(10)
+        .margin_left(10)
+        .margin_right(30)
+        .x_label_area_size(bottom - 10)
+        .y_label_area_size(left - 10)
+        .build_cartesian_2d(0.0..wu, 0.0..hu)
+        .map_err(|x| e(&x))?;
+    // Colour every pixel of the plotting area by the cell under its centre.
+    let area = chart.plotting_area();
+    let (xr, yr) = area.get_pixel_range();
+    let (pw, ph) = ((xr.end - xr.start) as f64, (yr.end - yr.start) as f64);
+    let cmap = viridis();
+    for py in yr.clone() {
+        let y = (yr.end as f64 - py as f64 - 0.5) / ph * plot.height;
+        let j = ((y / plot.height * plot.ny as f64) as usize).min(plot.ny - 1);
+        for px in xr.clone() {
+            let x = (px as f64 - xr.start as f64 + 0.5) / pw * plot.width;
+            let i = ((x / plot.width * plot.nx as f64) as usize).min(plot.nx - 1);
+            let v = plot.values[i * plot.ny + j];
+            let [r, g, b] = if v.is_finite() {
+                cmap.rgb((v - lo) / (hi - lo))
+            } else {
+                [255, 255, 255]
+            };
+            main.draw_pixel((px, py), &RGBColor(r, g, b))
+                .map_err(|x| e(&x))?;
+        }
+    }
+    chart
+        .configure_mesh()
+        .disable_mesh()
+        .x_desc("x (µm)")
+        .y_desc("y (µm)")
+        .label_style(("sans-serif", 16))
+        .axis_desc_style(("sans-serif", 18))
+        .x_label_formatter(&|v| format!("{v:.0}"))
+        .y_label_formatter(&|v| format!("{v:.0}"))
+        .draw()
+        .map_err(|x| e(&x))?;
+    for o in plot.outlines {
+        let mut pts: Vec<(f64, f64)> = o.points.iter().map(|p| (p[0] * 1e6, p[1] * 1e6)).collect();
+        if let Some(&first) = pts.first() {
+            pts.push(first);
+        }
+        chart
+            .draw_series(std::iter::once(PathElement::new(
+                pts,
+                WHITE.stroke_width(2),
+            )))
+            .map_err(|x| e(&x))?;
+    }
+    draw_arrows(&mut chart, plot).map_err(|x| e(&x))?;
+
+    // Colour bar, aligned with the map's plotting area, labels on its right.
+    let mut bar_chart = ChartBuilder::on(&side)
+        .margin_top(yr.start.max(0) as u32)
+        .margin_bottom(size.1.saturating_sub(yr.end.max(0) as u32))
+        .margin_right(5)
+        .right_y_label_area_size(bar - 35)
+        .build_cartesian_2d(0.0..1.0, lo..hi)
+        .map_err(|x| e(&x))?;
+    let steps = 256;
+    bar_chart
+        .draw_series((0..steps).map(|k| {
+            let (a, b) = (k as f64 / steps as f64, (k + 1) as f64 / steps as f64);
+            let [r, g, bl] = cmap.rgb((a + b) / 2.0);
+            Rectangle::new(
+                [(0.0, lo + a * (hi - lo)), (1.0, lo + b * (hi - lo))],
+                RGBColor(r, g, bl).filled(),
+            )
+        }))
+        .map_err(|x| e(&x))?;
+    bar_chart
+        .configure_mesh()
+        .disable_mesh()
+        .disable_x_axis()
+        .y_desc(plot.label)
+        .label_style(("sans-serif", 16))
+        .axis_desc_style(("sans-serif", 18))
+        .y_label_formatter(&|v| tick(*v))
+        .draw()
+        .map_err(|x| e(&x))?;
+    root.present().map_err(|x| e(&x))?;
+    Ok(())
+}
+
+type Chart<'a, 'b> = ChartContext<
+    'a,
+    BitMapBackend<'b>,
+    Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
+>;
+
+fn draw_arrows(
+    chart: &mut Chart,
+    plot: &FieldPlot,
+) -> Result<(), DrawingAreaErrorKind<<BitMapBackend<'static> as DrawingBackend>::ErrorType>> {
+    let vmax = plot
+        .arrows
+        .iter()
+        .map(|a| a.vector[0].hypot(a.vector[1]))
+        .filter(|v| v.is_finite())
+        .fold(0.0, f64::max);
+    if vmax == 0.0 {
+        return Ok(());
+    }
+    let scale = plot.arrow_length * 1e6 / vmax;
+    let colour = RGBColor(230, 30, 40);
+    for a in plot.arrows {
+        let (x0, y0) = (a.at[0] * 1e6, a.at[1] * 1e6);
+        let (dx, dy) = (a.vector[0] * scale, a.vector[1] * scale);
+        let len = dx.hypot(dy);
+        if !(len.is_finite() && len > 0.0) {
+            continue;
+        }
+        let (x1, y1) = (x0 + dx, y0 + dy);
+        // Head: two strokes at ±25° back from the tip, 30% of the length (at most 3% of W).
+        let head = (0.3 * len).min(0.03 * plot.width * 1e6);
+        let (ux, uy) = (dx / len, dy / len);
+        let (c, s) = (25f64.to_radians().cos(), 25f64.to_radians().sin());
+        let wing = |sign: f64| {
+            let (rx, ry) = (ux * c - sign * uy * s, sign * ux * s + uy * c);
+            (x1 - head * rx, y1 - head * ry)
+        };
+        let style = colour.stroke_width(2);
+        chart.draw_series([
+            PathElement::new(vec![(x0, y0), (x1, y1)], style),
+            PathElement::new(vec![wing(1.0), (x1, y1), wing(-1.0)], style),
+        ])?;
+    }
+    Ok(())
+}

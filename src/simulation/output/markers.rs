@@ -1,0 +1,119 @@
+//! Boundary markers in a P-independent order: gathered from their owners, sorted by global id.
+//!
+//! Markers are owned by the rank whose slab holds them, so which rank holds which marker
+//! changes with the rank count. Writing them sorted by their unique global id makes the file
+//! the same for any rank count. Markers are few (hundreds per particle), so every rank gathers
+//! all of them and rank 0 writes.
+
+use super::error::OutputError;
+use super::h5file::{Attributes, ParallelFile};
+use super::snapshot::{agree_local, MarkerData};
+use decomposition::Comm;
+
+/// All markers, sorted by id: ids, positions (2 per marker), `(name, unit, k, values)`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GatheredMarkers {
+    pub ids: Vec<u64>,
+    pub positions: Vec<f64>,
+    pub quantities: Vec<(String, String, usize, Vec<f64>)>,
+}
+
+fn check_local(m: &MarkerData) -> Result<(), OutputError> {
+    let n = m.ids.len();
+    if m.positions.len() != 2 * n {
+        return Err(OutputError::invalid(format!(
+            "{n} markers need {} position values, got {}",
+            2 * n,
+            m.positions.len()
+        )));
+    }
+    for (k, q) in m.quantities.iter().enumerate() {
+        if q.components == 0 || q.values.len() != q.components * n {
+            return Err(OutputError::invalid(format!(
+                "marker quantity {} needs {} x {n} values, got {}",
+                q.name,
+                q.components,
+                q.values.len()
+            )));
+        }
+        if m.quantities[..k].iter().any(|p| p.name == q.name)
+            || ["id", "position"].contains(&q.name)
+        {
+            return Err(OutputError::invalid(format!(
+                "marker quantity name {} is used twice",
+                q.name
+            )));
+        }
+    }
+    Ok(())
+}
+
+/// Gathers every rank's markers onto all ranks and sorts them by id.
+pub fn gather(comm: &Comm, m: &MarkerData) -> Result<GatheredMarkers, OutputError> {
+    agree_local(comm, check_local(m), "checking the markers to write")?;
+    // The quantity list must be the same everywhere (its names become datasets).
+    let names: String = m
+        .quantities
+        .iter()
+        .map(|q| format!("{}:{}:{};", q.name, q.unit, q.components))
+        .collect();
+    let root_names = comm.broadcast_bytes(0, names.as_bytes());
+    let same = root_names == names.as_bytes();
+    agree_local(
+        comm,
+        if same {
+            Ok(())
+        } else {
+            Err(OutputError::invalid(
+                "marker quantities differ between ranks (every rank must pass the same names)",
+            ))
+        },
+        "checking the marker quantities",
+    )?;
+    let ids = comm.all_gather_u64(m.ids);
+    let pos = comm.all_gather_f64(m.positions);
+    let mut order: Vec<usize> = (0..ids.len()).collect();
+    order.sort_by_key(|&i| ids[i]);
+    if let Some(w) = order.windows(2).find(|w| ids[w[0]] == ids[w[1]]) {
+        return Err(OutputError::invalid(format!(
+            "marker id {} is held by two markers",
+            ids[w[0]]
+        )));
+    }
+    let quantities = m
+        .quantities
+        .iter()
+        .map(|q| {
+            let all = comm.all_gather_f64(q.values);
+            let k = q.components;
+            let sorted = order
+                .iter()
+                .flat_map(|&i| all[i * k..(i + 1) * k].iter().copied())
+                .collect();
+            (q.name.to_string(), q.unit.to_string(), k, sorted)
+        })
+        .collect();
+    Ok(GatheredMarkers {
+        ids: order.iter().map(|&i| ids[i]).collect(),
+        positions: order
+            .iter()
+            .flat_map(|&i| [pos[2 * i], pos[2 * i + 1]])
+            .collect(),
+        quantities,
+    })
+}
+
+/// Writes the group `/markers` (rank 0 writes, all ranks call).
+pub fn write(file: &ParallelFile, m: &GatheredMarkers) -> Result<(), OutputError> {
+    let g = file.group(file.root(), "markers")?;
+    let n = m.ids.len();
+    file.replicated(&g, "id", &[n], &m.ids)?;
+    let ds = file.replicated(&g, "position", &[n, 2], &m.positions)?;
+    ds.attr_str("unit", "m")?;
+    for (name, unit, k, v) in &m.quantities {
+        let shape: Vec<usize> = if *k == 1 { vec![n] } else { vec![n, *k] };
+        let ds = file.replicated(&g, name, &shape, v)?;
+        ds.attr_str("unit", unit)?;
+    }
+    Ok(())
+}

@@ -1,0 +1,36 @@
+//! Outputs of a run: parallel HDF5 snapshots, their XDMF index, and PNG pictures.
+//!
+//! - [`write_snapshot`] / [`OutputSeries`]: every rank writes its column block of each
+//!   [`decomposition::Field`] collectively (MPI-IO) into one file per output time, plus the
+//!   replicated particle states, the markers (sorted by global id) and the scene metadata.
+//!   Files are bitwise identical, dataset by dataset and attribute by attribute, for any rank
+//!   count, except for the group `/run` (rank count, date): compare with
+//!   `h5diff --exclude-path /run`. Files appear atomically (`.tmp`, then rename).
+//! - [`xdmf_document`]: the XDMF 3 file over a series (ParaView: open `fields.xmf`).
+//! - [`plot_field`], [`plot_lines`]: PNG figures (colour map with bar, particle outlines,
+//!   arrows; line plots), drawn by one rank from gathered data.
+//!
+//! File layout, units and comparisons are documented in `docs/output.md`.
+
+mod colormap;
+mod error;
+mod figure;
+mod h5file;
+mod lineplot;
+mod markers;
+mod series;
+mod snapshot;
+mod xdmf;
+
+pub use colormap::{viridis, Colormap};
+pub use error::OutputError;
+pub use figure::{plot_field, Arrow, FieldPlot, Outline};
+pub use h5file::{temporary_path, Attributes, ParallelFile};
+pub use lineplot::{plot_lines, LinePlot, Series};
+pub use markers::GatheredMarkers;
+pub use series::{snapshot_name, write_atomic, OutputSeries, XDMF_NAME};
+pub use snapshot::{
+    stagger_name, write_snapshot, FieldData, MarkerData, MarkerQuantity, ParticleRecord, RunInfo,
+    Snapshot, SnapshotLayout,
+};
+pub use xdmf::{xdmf_document, SeriesEntry};

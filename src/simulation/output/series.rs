@@ -1,0 +1,98 @@
+//! A time series of snapshots in one directory, with its XDMF index kept current.
+//!
+//! ```text
+//!   DIR/fields_000000.h5, fields_000001.h5, ...   one file per output time (see snapshot)
+//!   DIR/fields.xmf                                 XDMF over all of them (open in ParaView)
+//! ```
+//!
+//! Both are replaced atomically (written as `.tmp`, then renamed by rank 0), so a reader or a
+//! crash never sees a half-written file, and `fields.xmf` only lists finished files.
+
+use super::error::OutputError;
+use super::h5file::{agree, temporary_path};
+use super::snapshot::{write_snapshot, RunInfo, Snapshot, SnapshotLayout};
+use super::xdmf::{xdmf_document, SeriesEntry};
+use crate::grid::Grid;
+use decomposition::Comm;
+use std::path::{Path, PathBuf};
+
+/// Writer of `DIR/fields_NNNNNN.h5` and `DIR/fields.xmf`.
+#[derive(Debug, Clone)]
+pub struct OutputSeries {
+    dir: PathBuf,
+    grid: Grid,
+    run: RunInfo,
+    entries: Vec<SeriesEntry>,
+}
+
+/// Name of the XDMF index in a series directory.
+pub const XDMF_NAME: &str = "fields.xmf";
+
+/// File name of snapshot `index`.
+pub fn snapshot_name(index: usize) -> String {
+    format!("fields_{index:06}.h5")
+}
+
+impl OutputSeries {
+    /// Starts a series in `dir` (created if missing). Collective.
+    pub fn new(comm: &Comm, dir: &Path, grid: &Grid, run: RunInfo) -> Result<Self, OutputError> {
+        let made = if comm.is_root() {
+            std::fs::create_dir_all(dir).map_err(|e| OutputError::io("create directory", dir, e))
+        } else {
+            Ok(())
+        };
+        agree(comm, &made, || format!("creating {}", dir.display()))?;
+        made?;
+        Ok(Self {
+            dir: dir.to_path_buf(),
+            grid: grid.clone(),
+            run,
+            entries: Vec::new(),
+        })
+    }
+
+    pub fn dir(&self) -> &Path {
+        &self.dir
+    }
+
+    /// The files written so far, in time order.
+    pub fn entries(&self) -> &[SeriesEntry] {
+        &self.entries
+    }
+
+    /// Writes the next snapshot and rewrites `fields.xmf`. Collective; returns the file path.
+    pub fn write_step(&mut self, comm: &Comm, snap: &Snapshot) -> Result<PathBuf, OutputError> {
+        if let Some(last) = self.entries.last() {
+            // Not `<=`-only: a NaN time is also refused.
+            if !(snap.time > last.layout.time) {
+                return Err(OutputError::invalid(format!(
+                    "output time {} s does not follow the previous output time {} s",
+                    snap.time, last.layout.time
+                )));
+            }
+        }
+        let name = snapshot_name(self.entries.len());
+        let path = self.dir.join(&name);
+        let layout: SnapshotLayout = write_snapshot(comm, &path, &self.grid, &self.run, snap)?;
+        self.entries.push(SeriesEntry { file: name, layout });
+        let xmf = self.dir.join(XDMF_NAME);
+        let written = if comm.is_root() {
+            write_atomic(&xmf, xdmf_document(&self.entries).as_bytes())
+        } else {
+            Ok(())
+        };
+        agree(comm, &written, || format!("writing {}", xmf.display()))?;
+        written?;
+        Ok(path)
+    }
+}
+
+/// Writes `bytes` to `path` through `path.tmp` and a rename (one process).
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), OutputError> {
+    let tmp = temporary_path(path);
+    std::fs::write(&tmp, bytes).map_err(|e| OutputError::io("write", &tmp, e))?;
+    std::fs::rename(&tmp, path).map_err(|e| {
+        let _ = std::fs::remove_file(&tmp);
+        OutputError::io("rename the finished file to", path, e)
+    })
+}

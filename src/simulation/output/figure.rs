@@ -18,6 +18,7 @@
 use super::colormap::{viridis, Colormap};
 use super::error::OutputError;
 use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
 use std::path::Path;
 
 /// A closed curve (a particle boundary), metres.
@@ -75,6 +76,17 @@ impl<'a> FieldPlot<'a> {
     }
 }
 
+/// Where the map landed in the picture, in pixels: columns `left..right`, rows `top..bottom`
+/// (row 0 at the top). Pixel `(px, py)` shows the point
+/// `x = (px - left + 1/2) / (right - left) W`, `y = (bottom - py - 1/2) / (bottom - top) H`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct PlotArea {
+    pub left: i32,
+    pub right: i32,
+    pub top: i32,
+    pub bottom: i32,
+}
+
 /// Registers the embedded DejaVu Sans once (plotters draws no text without a font).
 pub(crate) fn ensure_font() -> Result<(), String> {
     static FONT: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
@@ -118,7 +130,7 @@ pub(crate) fn tick(v: f64) -> String {
 }
 
 /// Draws `plot` into the PNG file `path`.
-pub fn plot_field(path: &Path, plot: &FieldPlot) -> Result<(), OutputError> {
+pub fn plot_field(path: &Path, plot: &FieldPlot) -> Result<PlotArea, OutputError> {
     let err = |message: String| OutputError::Plot {
         path: path.to_path_buf(),
         message,
@@ -163,12 +175,21 @@ pub fn plot_field(path: &Path, plot: &FieldPlot) -> Result<(), OutputError> {
     root.fill(&WHITE).map_err(|x| e(&x))?;
     let (main, side) = root.split_horizontally(left + map_w + 30);
 
+    // The title is drawn by hand (a caption's height depends on the font), so the plotting
+    // area is exactly map_w x map_h and keeps the domain's aspect ratio.
+    let title_style =
+        TextStyle::from(("sans-serif", 22).into_font()).pos(Pos::new(HPos::Center, VPos::Center));
+    root.draw_text(
+        plot.title,
+        &title_style,
+        ((left + map_w / 2) as i32, (top / 2) as i32),
+    )
+    .map_err(|x| e(&x))?;
     let mut chart = ChartBuilder::on(&main)
-        .caption(plot.title, ("sans-serif", 22))
-        .margin_top(10)
+        .margin_top(top)
         .margin_left(10)
         .margin_right(30)
-        .x_label_area_size(bottom - 10)
+        .x_label_area_size(bottom)
         .y_label_area_size(left - 10)
         .build_cartesian_2d(0.0..wu, 0.0..hu)
         .map_err(|x| e(&x))?;
@@ -248,7 +269,12 @@ pub fn plot_field(path: &Path, plot: &FieldPlot) -> Result<(), OutputError> {
         .draw()
         .map_err(|x| e(&x))?;
     root.present().map_err(|x| e(&x))?;
-    Ok(())
+    Ok(PlotArea {
+        left: xr.start,
+        right: xr.end,
+        top: yr.start,
+        bottom: yr.end,
+    })
 }
 
 type Chart<'a, 'b> = ChartContext<

@@ -63,8 +63,8 @@ impl OutputSeries {
     /// Writes the next snapshot and rewrites `fields.xmf`. Collective; returns the file path.
     pub fn write_step(&mut self, comm: &Comm, snap: &Snapshot) -> Result<PathBuf, OutputError> {
         if let Some(last) = self.entries.last() {
-            // Not `<=`-only: a NaN time is also refused.
-            if !(snap.time > last.layout.time) {
+            // A NaN time compares as unordered and is refused too.
+            if snap.time.partial_cmp(&last.layout.time) != Some(std::cmp::Ordering::Greater) {
                 return Err(OutputError::invalid(format!(
                     "output time {} s does not follow the previous output time {} s",
                     snap.time, last.layout.time

@@ -69,18 +69,26 @@ fn attribute_type(components: usize) -> &'static str {
     }
 }
 
-fn mesh(out: &mut String, e: &SeriesEntry, stagger: Stagger) {
+/// The mesh of the fields of one staggering and shape. Face fields periodic in x have one
+/// point fewer in x than the others and get a mesh of their own (`face_x_periodic`).
+fn mesh(out: &mut String, e: &SeriesEntry, stagger: Stagger, shape: [usize; 2]) {
     let l = &e.layout;
-    let fields: Vec<_> = l.fields.iter().filter(|f| f.1 == stagger).collect();
-    let Some(first) = fields.first() else {
-        return;
-    };
-    let [fny, fnx] = first.2;
+    let fields: Vec<_> = l
+        .fields
+        .iter()
+        .filter(|f| f.1 == stagger && f.2 == shape)
+        .collect();
+    let [fny, fnx] = shape;
     // Points of the mesh: corners for cell data, the field's own points otherwise.
     let (mx, my, xname, yname, center) = match stagger {
         Stagger::Cell => (l.nx + 1, l.ny + 1, "x_nodes", "y_nodes", "Cell"),
         Stagger::FaceX => (fnx, fny, "x_nodes", "y_centers", "Node"),
         Stagger::FaceY => (fnx, fny, "x_centers", "y_nodes", "Node"),
+    };
+    let name = if stagger == Stagger::FaceX && fnx == l.nx {
+        "face_x_periodic"
+    } else {
+        stagger_name(stagger)
     };
     let full = |name: &str| if name.starts_with('x') { l.nx } else { l.ny } + usize::from(name.ends_with("nodes"));
     let _ = writeln!(
@@ -88,8 +96,7 @@ fn mesh(out: &mut String, e: &SeriesEntry, stagger: Stagger) {
         "      <Grid Name=\"{}\" GridType=\"Uniform\">\n        <Time Value=\"{:e}\"/>\n        \
          <Topology TopologyType=\"2DRectMesh\" Dimensions=\"{my} {mx}\"/>\n        \
          <Geometry GeometryType=\"VXVY\">",
-        stagger_name(stagger),
-        l.time
+        name, l.time
     );
     coordinate(out, &e.file, xname, full(xname), mx);
     coordinate(out, &e.file, yname, full(yname), my);
@@ -169,8 +176,14 @@ pub fn xdmf_document(entries: &[SeriesEntry]) -> String {
             e.file.trim_end_matches(".h5"),
             e.layout.time
         );
-        for s in [Stagger::Cell, Stagger::FaceX, Stagger::FaceY] {
-            mesh(&mut out, e, s);
+        let mut meshes: Vec<(Stagger, [usize; 2])> = Vec::new();
+        for (_, s, shape) in &e.layout.fields {
+            if !meshes.contains(&(*s, *shape)) {
+                meshes.push((*s, *shape));
+            }
+        }
+        for (s, shape) in meshes {
+            mesh(&mut out, e, s, shape);
         }
         let particle_attrs: Vec<(String, usize)> = [
             ("angle", 1),

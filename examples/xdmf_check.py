@@ -1,3 +1,12 @@
+"""Checks an XDMF series written by examples/write_field.rs with VTK's XDMF reader (the one
+behind ParaView's "XDMF Reader"): every array must sit at the positions of the analytic
+function it sampled.
+
+    pip install vtk numpy
+    target/release/examples/write_field OUT && python examples/xdmf_check.py OUT/fields.xmf
+
+Prints the largest deviation per mesh at t = 0.1 s (step 1, field scaled by 2).
+"""
 import sys, numpy as np
 from vtkmodules.vtkIOXdmf2 import vtkXdmfReader
 from vtkmodules.vtkFiltersCore import vtkCellCenters

@@ -106,6 +106,8 @@ pub fn gather(comm: &Comm, m: &MarkerData) -> Result<GatheredMarkers, OutputErro
 /// Writes the group `/markers` (rank 0 writes, all ranks call).
 pub fn write(file: &ParallelFile, m: &GatheredMarkers) -> Result<(), OutputError> {
     let g = file.group(file.root(), "markers")?;
+    let names: Vec<&str> = m.quantities.iter().map(|q| q.0.as_str()).collect();
+    g.attr_str("names", &names.join(","))?;
     let n = m.ids.len();
     file.replicated(&g, "id", &[n], &m.ids)?;
     let ds = file.replicated(&g, "position", &[n, 2], &m.positions)?;

@@ -18,6 +18,7 @@ mod figure;
 mod h5file;
 mod lineplot;
 mod markers;
+mod resume;
 mod series;
 mod snapshot;
 mod xdmf;
@@ -28,6 +29,7 @@ pub use figure::{plot_field, Arrow, FieldPlot, Outline, PlotArea};
 pub use h5file::{temporary_path, Attributes, ParallelFile};
 pub use lineplot::{plot_lines, LinePlot, Series};
 pub use markers::GatheredMarkers;
+pub use resume::read_layout;
 pub use series::{snapshot_name, write_atomic, OutputSeries, XDMF_NAME};
 pub use snapshot::{
     stagger_name, write_snapshot, FieldData, MarkerData, MarkerQuantity, ParticleRecord, RunInfo,

@@ -10,6 +10,7 @@
 
 use super::error::OutputError;
 use super::h5file::{agree, temporary_path};
+use super::resume::read_layout;
 use super::snapshot::{write_snapshot, RunInfo, Snapshot, SnapshotLayout};
 use super::xdmf::{xdmf_document, SeriesEntry};
 use crate::grid::Grid;
@@ -51,6 +52,45 @@ impl OutputSeries {
         })
     }
 
+    /// Continues the series in `dir` after a restart from simulated time `time`: the files
+    /// `fields_000000.h5, ...` with output times up to `time` stay in the index (their layouts
+    /// read back from the files); later files are dropped from it and are overwritten by the
+    /// next steps, so the directory ends up as an uninterrupted run's. Collective.
+    pub fn resume(
+        comm: &Comm,
+        dir: &Path,
+        grid: &Grid,
+        run: RunInfo,
+        time: f64,
+    ) -> Result<Self, OutputError> {
+        let mut series = Self::new(comm, dir, grid, run)?;
+        // Every rank reads the (small) metadata itself: no state to broadcast.
+        let mut read = Ok(());
+        for index in 0.. {
+            let name = snapshot_name(index);
+            let path = dir.join(&name);
+            if !path.exists() {
+                break;
+            }
+            match read_layout(&path) {
+                Ok(layout) if layout.time <= time => {
+                    series.entries.push(SeriesEntry { file: name, layout })
+                }
+                Ok(_) => break,
+                Err(e) => {
+                    read = Err(e);
+                    break;
+                }
+            }
+        }
+        agree(comm, &read, || {
+            format!("reading the series in {}", dir.display())
+        })?;
+        read?;
+        series.write_index(comm)?;
+        Ok(series)
+    }
+
     pub fn dir(&self) -> &Path {
         &self.dir
     }
@@ -75,6 +115,12 @@ impl OutputSeries {
         let path = self.dir.join(&name);
         let layout: SnapshotLayout = write_snapshot(comm, &path, &self.grid, &self.run, snap)?;
         self.entries.push(SeriesEntry { file: name, layout });
+        self.write_index(comm)?;
+        Ok(path)
+    }
+
+    /// Rewrites `fields.xmf` over the current entries (rank 0, atomically). Collective.
+    fn write_index(&self, comm: &Comm) -> Result<(), OutputError> {
         let xmf = self.dir.join(XDMF_NAME);
         let written = if comm.is_root() {
             write_atomic(&xmf, xdmf_document(&self.entries).as_bytes())
@@ -82,8 +128,7 @@ impl OutputSeries {
             Ok(())
         };
         agree(comm, &written, || format!("writing {}", xmf.display()))?;
-        written?;
-        Ok(path)
+        written
     }
 }
 

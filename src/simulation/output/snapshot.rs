@@ -7,6 +7,7 @@
 //!                              nx, ny (cells), h [m]
 //! /grid/x_nodes [nx+1]  cell corners in x, m       /grid/x_centers [nx]  cell centres in x
 //! /grid/y_nodes [ny+1]                             /grid/y_centers [ny]
+//! /fields               attr names: the field names in written order, comma-separated
 //! /fields/NAME  [ny_points, nx_points]   x fastest; attrs: stagger, unit, origin, spacing,
 //!                                         periodic_x
 //!     cell   : [ny,   nx  ] at (x_centers, y_centers)
@@ -14,7 +15,8 @@
 //!     face_y : [ny+1, nx  ] at (x_centers, y_nodes)
 //! /particles/center [n,2] m, angle [n] rad, velocity [n,2] m/s, angular_velocity [n] rad/s,
 //!            force [n,2] N/m, torque [n] N m/m          (scene order)
-//! /markers/id [N] (ascending), position [N,2] m, NAME [N] or [N,k]  (caller's quantities)
+//! /markers/id [N] (ascending), position [N,2] m, NAME [N] or [N,k]  (caller's quantities;
+//!            attr names: their names in written order)
 //! /run                  attrs: ranks, written_unix_time   (differs between runs; exclude it
 //!                              when comparing: `h5diff --exclude-path /run a.h5 b.h5`)
 //! ```
@@ -241,6 +243,9 @@ pub fn write_snapshot(
     write_grid(&file, grid)?;
     {
         let g = file.group(root, "fields")?;
+        // HDF5 lists members alphabetically; the written order is kept here for readers.
+        let names: Vec<&str> = snap.fields.iter().map(|f| f.name).collect();
+        g.attr_str("names", &names.join(","))?;
         for (f, (_, _, shape)) in snap.fields.iter().zip(&layout.fields) {
             write_field(&file, &g, grid, f, *shape)?;
         }

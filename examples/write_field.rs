@@ -10,13 +10,16 @@
 //! staggering's points; markers lie on a circle with ids in a scrambled order.
 
 use decomposition::{Environment, Field, Stagger};
+use depsim::geometry::{Circle, Ellipse, Pose, Shape};
 use depsim::grid::{Grid, SlabGrid};
+use depsim::physics::Particle;
 use depsim::simulation::output::{
     plot_field, plot_lines, Arrow, FieldData, FieldPlot, LinePlot, MarkerData, MarkerQuantity,
     Outline, OutputSeries, ParticleRecord, RunInfo, Series, Snapshot,
 };
 use std::f64::consts::PI;
 use std::path::PathBuf;
+use std::sync::Arc;
 use std::time::Instant;
 
 /// The analytic field (shared with the test that reads it back).
@@ -149,7 +152,7 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
         if png && step == 0 {
             let global = cell.gather_global(comm);
             if comm.is_root() {
-                draw_pictures(&dir, &global, &grid, &pos, &traction)?;
+                draw_pictures(&dir, &global, &grid)?;
             }
         }
     }
@@ -160,21 +163,26 @@ fn draw_pictures(
     dir: &std::path::Path,
     values: &[f64],
     grid: &Grid,
-    _pos: &[f64],
-    _traction: &[f64],
 ) -> Result<(), Box<dyn std::error::Error>> {
     let (w, h) = (grid.width, grid.height);
-    let circle = |cx: f64, cy: f64, r: f64| Outline {
-        points: (0..128)
-            .map(|k| {
-                let t = 2.0 * PI * k as f64 / 128.0;
-                [cx + r * t.cos(), cy + r * t.sin()]
-            })
-            .collect(),
+    let particle = |shape: Arc<dyn Shape>, center: [f64; 2], angle: f64| Particle {
+        shape,
+        pose: Pose::new(center, angle),
+        conductivity: 1e-5,
+        external_force: [0.0; 2],
+        external_torque: 0.0,
     };
     let outlines = [
-        circle(0.4 * w, 0.5 * h, 20e-6),
-        circle(0.7 * w, 0.3 * h, 9e-6),
+        Outline::of_particle(&particle(
+            Arc::new(Circle::new(20e-6)),
+            [0.4 * w, 0.5 * h],
+            0.0,
+        )),
+        Outline::of_particle(&particle(
+            Arc::new(Ellipse::new(12e-6, 6e-6)),
+            [0.7 * w, 0.3 * h],
+            PI / 6.0,
+        )),
     ];
     // Arrows along the outward normal of the first circle, length ∝ 1 + cos t.
     let arrows: Vec<Arrow> = (0..24)

@@ -17,6 +17,8 @@
 
 use super::colormap::{viridis, Colormap};
 use super::error::OutputError;
+use crate::geometry::{Pose, Shape};
+use crate::physics::Particle;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 use std::path::Path;
@@ -25,6 +27,23 @@ use std::path::Path;
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Outline {
     pub points: Vec<[f64; 2]>,
+}
+
+impl Outline {
+    /// `n` points of a placed shape, at equal parameter steps.
+    pub fn of_shape(shape: &dyn Shape, pose: &Pose, n: usize) -> Self {
+        let n = n.max(3);
+        Self {
+            points: (0..n)
+                .map(|k| pose.to_world(shape.point(std::f64::consts::TAU * k as f64 / n as f64)))
+                .collect(),
+        }
+    }
+
+    /// A particle's boundary (256 points).
+    pub fn of_particle(p: &Particle) -> Self {
+        Self::of_shape(p.shape.as_ref(), &p.pose, 256)
+    }
 }
 
 /// An arrow drawn from `at` along `vector` (any unit: arrows are scaled together).
@@ -321,4 +340,27 @@ fn draw_arrows(
         ])?;
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::tick;
+
+    #[test]
+    fn tick_labels_are_short_and_exact_enough() {
+        let cases = [
+            (0.0, "0"),
+            (0.5, "0.5"),
+            (1.0, "1"),
+            (90.0, "90"),
+            (0.30000000000000004, "0.3"),
+            (-0.25, "-0.25"),
+            (12345.0, "12345"),
+            (2.5e-7, "2.5e-7"),
+            (1.5e6, "1.5e6"),
+        ];
+        for (v, want) in cases {
+            assert_eq!(tick(v), want, "tick({v})");
+        }
+    }
 }

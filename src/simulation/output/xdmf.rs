@@ -216,3 +216,53 @@ pub fn xdmf_document(entries: &[SeriesEntry]) -> String {
     out.push_str("    </Grid>\n  </Domain>\n</Xdmf>\n");
     out
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn entry(file: &str, time: f64) -> SeriesEntry {
+        SeriesEntry {
+            file: file.into(),
+            layout: SnapshotLayout {
+                time,
+                nx: 4,
+                ny: 3,
+                fields: vec![
+                    ("phi".into(), Stagger::Cell, [3, 4]),
+                    ("u".into(), Stagger::FaceX, [3, 4]),
+                    ("v".into(), Stagger::FaceY, [4, 4]),
+                ],
+                particles: 2,
+                markers: 0,
+                marker_quantities: vec![],
+            },
+        }
+    }
+
+    #[test]
+    fn document_is_balanced_and_describes_each_staggering() {
+        let doc = xdmf_document(&[entry("a.h5", 0.0), entry("b.h5", 0.5)]);
+        for tag in ["Grid", "DataItem", "Attribute", "Geometry"] {
+            let open =
+                doc.matches(&format!("<{tag} ")).count() + doc.matches(&format!("<{tag}>")).count();
+            assert_eq!(
+                open,
+                doc.matches(&format!("</{tag}>")).count(),
+                "{tag}:\n{doc}"
+            );
+        }
+        // Cell data on the (nx+1) x (ny+1) corner mesh.
+        assert!(doc.contains("Name=\"cell\""));
+        assert!(doc.contains("TopologyType=\"2DRectMesh\" Dimensions=\"4 5\""));
+        assert!(doc.contains("Center=\"Cell\""));
+        // Periodic u (4 of the 5 x-nodes) on its own mesh, through a hyperslab.
+        assert!(doc.contains("Name=\"face_x_periodic\""));
+        assert!(doc.contains("<DataItem Dimensions=\"3 1\" Format=\"XML\">0 1 4</DataItem>"));
+        assert!(doc.contains("b.h5:/fields/v"));
+        // No marker grid when there are no markers; two time steps.
+        assert!(!doc.contains("Name=\"markers\""));
+        assert_eq!(doc.matches("CollectionType=\"Spatial\"").count(), 2);
+        assert!(doc.contains("<Time Value=\"5e-1\"/>"));
+    }
+}

@@ -72,6 +72,8 @@ pub struct FieldPlot<'a> {
     pub arrow_length: f64,
     /// Colour range; `None`: the data's min and max.
     pub range: Option<(f64, f64)>,
+    /// Part of the domain to show, `[x0, x1, y0, y1]` metres; `None`: all of it.
+    pub view: Option<[f64; 4]>,
     /// Height of the map in pixels (the width follows the domain's aspect ratio).
     pub map_height: u32,
 }
@@ -90,6 +92,7 @@ impl<'a> FieldPlot<'a> {
             arrows: &[],
             arrow_length: 0.06 * width,
             range: None,
+            view: None,
             map_height: 640,
         }
     }
@@ -182,11 +185,15 @@ pub fn plot_field(path: &Path, plot: &FieldPlot) -> Result<PlotArea, OutputError
     } else {
         (0.0, 1.0)
     };
-    let (wu, hu) = (plot.width * 1e6, plot.height * 1e6);
+    let [vx0, vx1, vy0, vy1] = plot.view.unwrap_or([0.0, plot.width, 0.0, plot.height]);
+    if !(vx1 > vx0 && vy1 > vy0) {
+        return Err(err(format!(
+            "view [{vx0}, {vx1}] x [{vy0}, {vy1}] m is empty"
+        )));
+    }
+    let (vw, vh) = (vx1 - vx0, vy1 - vy0);
     let map_h = plot.map_height.max(100);
-    let map_w = ((map_h as f64) * plot.width / plot.height)
-        .round()
-        .max(100.0) as u32;
+    let map_w = ((map_h as f64) * vw / vh).round().max(100.0) as u32;
     let (left, bottom, top, bar) = (100u32, 70u32, 50u32, 150u32);
     let size = (left + map_w + 30 + bar, top + map_h + bottom);
     let root = BitMapBackend::new(path, size).into_drawing_area();
@@ -210,7 +217,7 @@ pub fn plot_field(path: &Path, plot: &FieldPlot) -> Result<PlotArea, OutputError
         .margin_right(30)
         .x_label_area_size(bottom)
         .y_label_area_size(left - 10)
-        .build_cartesian_2d(0.0..wu, 0.0..hu)
+        .build_cartesian_2d(vx0 * 1e6..vx1 * 1e6, vy0 * 1e6..vy1 * 1e6)
         .map_err(|x| e(&x))?;
     // Colour every pixel of the plotting area by the cell under its centre.
     let area = chart.plotting_area();
@@ -218,11 +225,11 @@ pub fn plot_field(path: &Path, plot: &FieldPlot) -> Result<PlotArea, OutputError
     let (pw, ph) = ((xr.end - xr.start) as f64, (yr.end - yr.start) as f64);
     let cmap = viridis();
     for py in yr.clone() {
-        let y = (yr.end as f64 - py as f64 - 0.5) / ph * plot.height;
-        let j = ((y / plot.height * plot.ny as f64) as usize).min(plot.ny - 1);
+        let y = vy0 + (yr.end as f64 - py as f64 - 0.5) / ph * vh;
+        let j = ((y / plot.height * plot.ny as f64).max(0.0) as usize).min(plot.ny - 1);
         for px in xr.clone() {
-            let x = (px as f64 - xr.start as f64 + 0.5) / pw * plot.width;
-            let i = ((x / plot.width * plot.nx as f64) as usize).min(plot.nx - 1);
+            let x = vx0 + (px as f64 - xr.start as f64 + 0.5) / pw * vw;
+            let i = ((x / plot.width * plot.nx as f64).max(0.0) as usize).min(plot.nx - 1);
             let v = plot.values[i * plot.ny + j];
             let [r, g, b] = if v.is_finite() {
                 cmap.rgb((v - lo) / (hi - lo))
@@ -316,6 +323,7 @@ fn draw_arrows(
         return Ok(());
     }
     let scale = plot.arrow_length * 1e6 / vmax;
+    let view_width = plot.view.map_or(plot.width, |v| v[1] - v[0]);
     let colour = RGBColor(230, 30, 40);
     for a in plot.arrows {
         let (x0, y0) = (a.at[0] * 1e6, a.at[1] * 1e6);
@@ -326,7 +334,7 @@ fn draw_arrows(
         }
         let (x1, y1) = (x0 + dx, y0 + dy);
         // Head: two strokes at ±25° back from the tip, 30% of the length (at most 3% of W).
-        let head = (0.3 * len).min(0.03 * plot.width * 1e6);
+        let head = (0.3 * len).min(0.03 * view_width * 1e6);
         let (ux, uy) = (dx / len, dy / len);
         let (c, s) = (25f64.to_radians().cos(), 25f64.to_radians().sin());
         let wing = |sign: f64| {

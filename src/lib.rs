@@ -9,3 +9,4 @@
 pub mod geometry;
 pub mod grid;
 pub mod physics;
+pub mod solvers;

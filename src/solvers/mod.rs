@@ -1,0 +1,4 @@
+//! Solvers: distributed Krylov methods (and, in their own modules, multigrid, Stokes and the
+//! rigid-body constraint solve).
+
+pub mod krylov;

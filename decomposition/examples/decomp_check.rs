@@ -1,0 +1,183 @@
+//! Self-check of the decomposition layer on however many ranks it is started with.
+//!
+//! Prints `FAIL ...` lines for any broken property and exits non-zero; prints `sum ...` lines
+//! with the bits of deterministic reductions so that runs on different rank counts can be
+//! compared by the caller (`tests/mpi.rs`).
+
+use decomposition::{Environment, Field, Layout, Partition, PointSet, Side, Stagger};
+use std::sync::Arc;
+
+/// A value that identifies its global point, so a ghost shows where it was copied from.
+fn tag(i: usize, j: isize) -> f64 {
+    (i * 1000) as f64 + j as f64
+}
+
+fn main() {
+    let env = Environment::init().expect("MPI");
+    let comm = env.comm();
+    let (nx, ny, g) = (23, 7, 3);
+    let part = Partition::new(nx, comm.size(), g).expect("partition");
+    let mut failures = Vec::new();
+
+    for stagger in [Stagger::Cell, Stagger::FaceX, Stagger::FaceY] {
+        for periodic in [false, true] {
+            let layout = Arc::new(Layout::new(&part, comm.rank(), ny, stagger, g, periodic).unwrap());
+            let (gnx, gny) = (layout.nx as isize, layout.ny as isize);
+            // Halo fill: every ghost equals the owner's value at the (wrapped) global index.
+            let mut f = Field::zeros(layout.clone());
+            for i in f.owned_x() {
+                for j in -(g as isize)..gny + g as isize {
+                    f[(i as isize, j)] = tag(i, j);
+                }
+            }
+            f.fill_halo(comm);
+            for i in f.stored_x() {
+                if f.owned_x().contains(&(i as usize)) {
+                    continue;
+                }
+                let outside = i < 0 || i >= gnx;
+                for j in -(g as isize)..gny + g as isize {
+                    let want = if !outside {
+                        tag(i as usize, j)
+                    } else if periodic {
+                        tag(i.rem_euclid(gnx) as usize, j)
+                    } else {
+                        0.0 // physical side: untouched
+                    };
+                    if f[(i, j)] != want {
+                        failures.push(format!("halo {stagger:?} periodic={periodic} ({i},{j}) = {} want {want}", f[(i, j)]));
+                    }
+                }
+            }
+            // Reverse exchange: ghost contributions land on their owners; integer values make
+            // the sums exact, so conservation is checked exactly.
+            let mut f = Field::zeros(layout.clone());
+            for i in f.stored_x() {
+                for j in 0..gny {
+                    f[(i, j)] = ((i + 7).rem_euclid(5) + j) as f64;
+                }
+            }
+            let lost_to_walls = |f: &Field| -> f64 {
+                f.stored_x()
+                    .filter(|&i| i < 0 || i >= gnx)
+                    .filter(|_| !periodic)
+                    .map(|i| (0..gny).map(|j| f[(i, j)]).sum::<f64>())
+                    .sum()
+            };
+            let stored: f64 = f.stored_x().map(|i| (0..gny).map(|j| f[(i, j)]).sum::<f64>()).sum();
+            let before = comm.ordered_sum(&[stored - lost_to_walls(&f)]);
+            f.accumulate_halo(comm);
+            let owned = comm.ordered_sum(&f.column_sums(|v, _, _| v));
+            if owned != before {
+                failures.push(format!("accumulate {stagger:?} periodic={periodic}: owned sum {owned} != {before}"));
+            }
+            let ghosts_left: f64 = f
+                .stored_x()
+                .filter(|&i| !f.owned_x().contains(&(i as usize)))
+                .filter(|&i| {
+                    let interior = i >= 0 && i < gnx;
+                    interior || periodic
+                })
+                .map(|i| (0..gny).map(|j| f[(i, j)].abs()).sum::<f64>())
+                .sum();
+            if ghosts_left != 0.0 {
+                failures.push(format!("accumulate {stagger:?} periodic={periodic}: ghosts not zeroed"));
+            }
+            let sides_ok = match (periodic, comm.size()) {
+                (false, _) => (comm.rank() == 0) == (layout.left == Side::Physical),
+                (true, 1) => layout.left == Side::Periodic && layout.right == Side::Periodic,
+                (true, _) => matches!(layout.left, Side::Neighbour(_)) && matches!(layout.right, Side::Neighbour(_)),
+            };
+            if !sides_ok {
+                failures.push(format!("sides {stagger:?} periodic={periodic}: {:?} {:?}", layout.left, layout.right));
+            }
+        }
+    }
+
+    // Gather: the global x-major array is the same on every rank count.
+    let layout = Arc::new(Layout::new(&part, comm.rank(), ny, Stagger::Cell, g, false).unwrap());
+    let f = Field::from_fn(layout.clone(), |i, j| ((i * 31 + j * 17) % 11) as f64 * 0.1 + (i as f64).sin());
+    let global = f.gather_global(comm);
+    let expect: Vec<f64> = (0..nx).flat_map(|i| (0..ny).map(move |j| ((i * 31 + j * 17) % 11) as f64 * 0.1 + (i as f64).sin())).collect();
+    if global != expect {
+        failures.push("gather_global differs from the analytic array".into());
+    }
+    let mut back = Field::zeros(layout.clone());
+    back.set_owned_from_global(&global);
+    if back.owned_values() != f.owned_values() {
+        failures.push("set_owned_from_global does not invert gather_global".into());
+    }
+
+    // Deterministic reductions: sums of values spanning many magnitudes (order-sensitive).
+    let noisy = Field::from_fn(layout.clone(), |i, j| ((i * 7 + j * 3) as f64).sin() * 10f64.powi(((i + j) % 9) as i32 - 4));
+    let sum = comm.ordered_sum(&noisy.column_sums(|v, _, _| v));
+    let dot = comm.ordered_sum(&noisy.column_sums(|v, i, j| v * (i as f64 + 0.5 * j as f64)));
+    let local_max = noisy.owned_values().into_iter().fold(f64::MIN, f64::max);
+    let max = comm.max(local_max);
+    let keys: Vec<u64> = f.owned_x().map(|i| (nx - i) as u64).collect();
+    let bins: Vec<usize> = f.owned_x().map(|i| i % 3).collect();
+    let vals: Vec<f64> = f.owned_x().flat_map(|i| [(i as f64).cos() * 1e3, 1.0 / (1.0 + i as f64)]).collect();
+    let keyed = comm.keyed_sums(&keys, &bins, &vals, 2, 3);
+
+    // Migration: points spread over the domain move right by up to one slab and wrap.
+    let h = 1.0 / nx as f64;
+    let min_width = (0..comm.size()).map(|r| part.range(r).len()).min().unwrap();
+    let mut pts = PointSet::new(1);
+    let n_points = 200u64;
+    for id in 0..n_points {
+        let x = (id as f64 + 0.5) / n_points as f64;
+        let col = (x / h).floor() as usize;
+        if part.owner(col) == comm.rank() {
+            pts.push(id, x, 0.3, &[id as f64 * 2.0]);
+        }
+    }
+    for k in 0..pts.len() {
+        let shift = ((pts.ids[k] % 5) as f64 / 5.0) * (min_width as f64 * h) * 0.99;
+        pts.pos[2 * k] = (pts.pos[2 * k] + shift).rem_euclid(1.0);
+    }
+    let cells = Arc::new(Layout::new(&part, comm.rank(), ny, Stagger::Cell, g, true).unwrap());
+    if let Err(e) = pts.migrate(comm, &cells, h) {
+        failures.push(format!("migrate: {e}"));
+    }
+    for k in 0..pts.len() {
+        let col = (pts.pos[2 * k] / h).floor() as usize;
+        if part.owner(col.min(nx - 1)) != comm.rank() {
+            failures.push(format!("point {} at x={} on the wrong rank", pts.ids[k], pts.pos[2 * k]));
+        }
+        if pts.data[k] != pts.ids[k] as f64 * 2.0 {
+            failures.push(format!("point {} lost its payload", pts.ids[k]));
+        }
+    }
+    if !pts.ids.windows(2).all(|w| w[0] < w[1]) {
+        failures.push("points not sorted by id".into());
+    }
+    let mut all_ids = comm.all_gather_u64(&pts.ids);
+    all_ids.sort_unstable();
+    if all_ids != (0..n_points).collect::<Vec<_>>() {
+        failures.push(format!("migration lost or duplicated points: {} ids", all_ids.len()));
+    }
+    // A point that jumps across several slabs is an error on every rank, not a hang.
+    if comm.size() >= 4 {
+        let mut far = PointSet::new(0);
+        if comm.rank() == 0 {
+            far.push(999, 0.5 + 0.5 * h, 0.0, &[]);
+        }
+        if far.migrate(comm, &cells, h).is_ok() {
+            failures.push("a point moving two slabs was accepted".into());
+        }
+    }
+
+    let failed = comm.any(!failures.is_empty());
+    for f in &failures {
+        println!("FAIL rank {}: {f}", comm.rank());
+    }
+    if comm.is_root() {
+        println!("sum {:016x}", sum.to_bits());
+        println!("dot {:016x}", dot.to_bits());
+        println!("max {:016x}", max.to_bits());
+        let bits: Vec<String> = keyed.iter().map(|v| format!("{:016x}", v.to_bits())).collect();
+        println!("keyed {}", bits.join(" "));
+    }
+    drop(env);
+    std::process::exit(i32::from(failed));
+}

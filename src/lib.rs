@@ -9,4 +9,5 @@
 pub mod geometry;
 pub mod grid;
 pub mod physics;
+pub mod simulation;
 pub mod solvers;

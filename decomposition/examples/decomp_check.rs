@@ -21,7 +21,8 @@ fn main() {
 
     for stagger in [Stagger::Cell, Stagger::FaceX, Stagger::FaceY] {
         for periodic in [false, true] {
-            let layout = Arc::new(Layout::new(&part, comm.rank(), ny, stagger, g, periodic).unwrap());
+            let layout =
+                Arc::new(Layout::new(&part, comm.rank(), ny, stagger, g, periodic).unwrap());
             let (gnx, gny) = (layout.nx as isize, layout.ny as isize);
             // Halo fill: every ghost equals the owner's value at the (wrapped) global index.
             let mut f = Field::zeros(layout.clone());
@@ -45,7 +46,10 @@ fn main() {
                         0.0 // physical side: untouched
                     };
                     if f[(i, j)] != want {
-                        failures.push(format!("halo {stagger:?} periodic={periodic} ({i},{j}) = {} want {want}", f[(i, j)]));
+                        failures.push(format!(
+                            "halo {stagger:?} periodic={periodic} ({i},{j}) = {} want {want}",
+                            f[(i, j)]
+                        ));
                     }
                 }
             }
@@ -64,12 +68,17 @@ fn main() {
                     .map(|i| (0..gny).map(|j| f[(i, j)]).sum::<f64>())
                     .sum()
             };
-            let stored: f64 = f.stored_x().map(|i| (0..gny).map(|j| f[(i, j)]).sum::<f64>()).sum();
+            let stored: f64 = f
+                .stored_x()
+                .map(|i| (0..gny).map(|j| f[(i, j)]).sum::<f64>())
+                .sum();
             let before = comm.ordered_sum(&[stored - lost_to_walls(&f)]);
             f.accumulate_halo(comm);
             let owned = comm.ordered_sum(&f.column_sums(|v, _, _| v));
             if owned != before {
-                failures.push(format!("accumulate {stagger:?} periodic={periodic}: owned sum {owned} != {before}"));
+                failures.push(format!(
+                    "accumulate {stagger:?} periodic={periodic}: owned sum {owned} != {before}"
+                ));
             }
             let ghosts_left: f64 = f
                 .stored_x()
@@ -81,24 +90,38 @@ fn main() {
                 .map(|i| (0..gny).map(|j| f[(i, j)].abs()).sum::<f64>())
                 .sum();
             if ghosts_left != 0.0 {
-                failures.push(format!("accumulate {stagger:?} periodic={periodic}: ghosts not zeroed"));
+                failures.push(format!(
+                    "accumulate {stagger:?} periodic={periodic}: ghosts not zeroed"
+                ));
             }
             let sides_ok = match (periodic, comm.size()) {
                 (false, _) => (comm.rank() == 0) == (layout.left == Side::Physical),
                 (true, 1) => layout.left == Side::Periodic && layout.right == Side::Periodic,
-                (true, _) => matches!(layout.left, Side::Neighbour(_)) && matches!(layout.right, Side::Neighbour(_)),
+                (true, _) => {
+                    matches!(layout.left, Side::Neighbour(_))
+                        && matches!(layout.right, Side::Neighbour(_))
+                }
             };
             if !sides_ok {
-                failures.push(format!("sides {stagger:?} periodic={periodic}: {:?} {:?}", layout.left, layout.right));
+                failures.push(format!(
+                    "sides {stagger:?} periodic={periodic}: {:?} {:?}",
+                    layout.left, layout.right
+                ));
             }
         }
     }
 
     // Gather: the global x-major array is the same on every rank count.
     let layout = Arc::new(Layout::new(&part, comm.rank(), ny, Stagger::Cell, g, false).unwrap());
-    let f = Field::from_fn(layout.clone(), |i, j| ((i * 31 + j * 17) % 11) as f64 * 0.1 + (i as f64).sin());
+    let f = Field::from_fn(layout.clone(), |i, j| {
+        ((i * 31 + j * 17) % 11) as f64 * 0.1 + (i as f64).sin()
+    });
     let global = f.gather_global(comm);
-    let expect: Vec<f64> = (0..nx).flat_map(|i| (0..ny).map(move |j| ((i * 31 + j * 17) % 11) as f64 * 0.1 + (i as f64).sin())).collect();
+    let expect: Vec<f64> = (0..nx)
+        .flat_map(|i| {
+            (0..ny).map(move |j| ((i * 31 + j * 17) % 11) as f64 * 0.1 + (i as f64).sin())
+        })
+        .collect();
     if global != expect {
         failures.push("gather_global differs from the analytic array".into());
     }
@@ -109,14 +132,19 @@ fn main() {
     }
 
     // Deterministic reductions: sums of values spanning many magnitudes (order-sensitive).
-    let noisy = Field::from_fn(layout.clone(), |i, j| ((i * 7 + j * 3) as f64).sin() * 10f64.powi(((i + j) % 9) as i32 - 4));
+    let noisy = Field::from_fn(layout.clone(), |i, j| {
+        ((i * 7 + j * 3) as f64).sin() * 10f64.powi(((i + j) % 9) as i32 - 4)
+    });
     let sum = comm.ordered_sum(&noisy.column_sums(|v, _, _| v));
     let dot = comm.ordered_sum(&noisy.column_sums(|v, i, j| v * (i as f64 + 0.5 * j as f64)));
     let local_max = noisy.owned_values().into_iter().fold(f64::MIN, f64::max);
     let max = comm.max(local_max);
     let keys: Vec<u64> = f.owned_x().map(|i| (nx - i) as u64).collect();
     let bins: Vec<usize> = f.owned_x().map(|i| i % 3).collect();
-    let vals: Vec<f64> = f.owned_x().flat_map(|i| [(i as f64).cos() * 1e3, 1.0 / (1.0 + i as f64)]).collect();
+    let vals: Vec<f64> = f
+        .owned_x()
+        .flat_map(|i| [(i as f64).cos() * 1e3, 1.0 / (1.0 + i as f64)])
+        .collect();
     let keyed = comm.keyed_sums(&keys, &bins, &vals, 2, 3);
 
     // Migration: points spread over the domain move right by up to one slab and wrap.
@@ -142,7 +170,11 @@ fn main() {
     for k in 0..pts.len() {
         let col = (pts.pos[2 * k] / h).floor() as usize;
         if part.owner(col.min(nx - 1)) != comm.rank() {
-            failures.push(format!("point {} at x={} on the wrong rank", pts.ids[k], pts.pos[2 * k]));
+            failures.push(format!(
+                "point {} at x={} on the wrong rank",
+                pts.ids[k],
+                pts.pos[2 * k]
+            ));
         }
         if pts.data[k] != pts.ids[k] as f64 * 2.0 {
             failures.push(format!("point {} lost its payload", pts.ids[k]));
@@ -154,7 +186,10 @@ fn main() {
     let mut all_ids = comm.all_gather_u64(&pts.ids);
     all_ids.sort_unstable();
     if all_ids != (0..n_points).collect::<Vec<_>>() {
-        failures.push(format!("migration lost or duplicated points: {} ids", all_ids.len()));
+        failures.push(format!(
+            "migration lost or duplicated points: {} ids",
+            all_ids.len()
+        ));
     }
     // A point that jumps across several slabs is an error on every rank, not a hang.
     if comm.size() >= 4 {
@@ -175,7 +210,10 @@ fn main() {
         println!("sum {:016x}", sum.to_bits());
         println!("dot {:016x}", dot.to_bits());
         println!("max {:016x}", max.to_bits());
-        let bits: Vec<String> = keyed.iter().map(|v| format!("{:016x}", v.to_bits())).collect();
+        let bits: Vec<String> = keyed
+            .iter()
+            .map(|v| format!("{:016x}", v.to_bits()))
+            .collect();
         println!("keyed {}", bits.join(" "));
     }
     drop(env);

@@ -9,7 +9,11 @@ fn example(name: &str) -> PathBuf {
     let exe = std::env::current_exe().unwrap();
     let dir = exe.parent().unwrap().parent().unwrap();
     let path = dir.join("examples").join(name);
-    assert!(path.exists(), "{} not built (cargo test builds examples)", path.display());
+    assert!(
+        path.exists(),
+        "{} not built (cargo test builds examples)",
+        path.display()
+    );
     path
 }
 
@@ -33,8 +37,15 @@ fn run(ranks: usize) -> String {
 #[test]
 fn decomposition_holds_and_reductions_are_bitwise_equal_on_1_to_4_ranks() {
     let reference = run(1);
-    assert!(reference.contains("sum ") && reference.contains("keyed "), "{reference}");
+    assert!(
+        reference.contains("sum ") && reference.contains("keyed "),
+        "{reference}"
+    );
     for p in 2..=4 {
-        assert_eq!(run(p), reference, "reductions on {p} ranks differ from 1 rank");
+        assert_eq!(
+            run(p),
+            reference,
+            "reductions on {p} ranks differ from 1 rank"
+        );
     }
 }

@@ -43,6 +43,9 @@ impl Shape for Circle {
     fn is_rotation_invariant(&self) -> bool {
         true
     }
+    fn support_point(&self, dir: Vec2) -> Vec2 {
+        [self.radius * dir[0], self.radius * dir[1]]
+    }
     fn curvature(&self, _t: f64) -> f64 {
         1.0 / self.radius
     }

@@ -50,6 +50,11 @@ impl Shape for Ellipse {
     fn is_rotation_invariant(&self) -> bool {
         self.a == self.b
     }
+    /// Maximiser of `(a cos t, b sin t)·d`: `(a² d_x, b² d_y) / sqrt(a² d_x² + b² d_y²)`.
+    fn support_point(&self, dir: Vec2) -> Vec2 {
+        let s = (self.a * dir[0]).hypot(self.b * dir[1]);
+        [self.a * self.a * dir[0] / s, self.b * self.b * dir[1] / s]
+    }
     fn initial_parameter(&self, p: Vec2) -> f64 {
         (p[1] / self.b).atan2(p[0] / self.a)
     }

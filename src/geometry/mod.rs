@@ -6,11 +6,13 @@
 
 mod circle;
 mod ellipse;
+mod gap;
 mod markers;
 mod pose;
 
 pub use circle::Circle;
 pub use ellipse::Ellipse;
+pub use gap::{contact, Contact};
 pub use markers::{Marker, MarkerSet};
 pub use pose::Pose;
 
@@ -54,6 +56,34 @@ pub trait Shape: Send + Sync + std::fmt::Debug {
         let [xp, yp] = self.tangent(t);
         let [xpp, ypp] = self.second_derivative(t);
         (xp * ypp - yp * xpp) / (xp * xp + yp * yp).powf(1.5)
+    }
+    /// Support point: the point of the curve farthest along the unit body-frame `dir`.
+    /// Default: dense sampling refined by parabolic interpolation in the parameter; circles
+    /// and ellipses override it in closed form.
+    fn support_point(&self, dir: Vec2) -> Vec2 {
+        let n = 2048;
+        let dt = std::f64::consts::TAU / n as f64;
+        let f = |t: f64| {
+            let p = self.point(t);
+            p[0] * dir[0] + p[1] * dir[1]
+        };
+        let k = (0..n)
+            .max_by(|&a, &b| f(a as f64 * dt).total_cmp(&f(b as f64 * dt)))
+            .unwrap();
+        let t = k as f64 * dt;
+        let (fm, f0, fp) = (f(t - dt), f(t), f(t + dt));
+        let denom = fm - 2.0 * f0 + fp;
+        let shift = if denom < 0.0 {
+            0.5 * (fm - fp) / denom
+        } else {
+            0.0
+        };
+        self.point(t + shift * dt)
+    }
+    /// Support function `max over the curve of X · dir`: how far the shape reaches along `dir`.
+    fn extent(&self, dir: Vec2) -> f64 {
+        let p = self.support_point(dir);
+        p[0] * dir[0] + p[1] * dir[1]
     }
     /// Arc-length speed |dX/dt|.
     fn speed(&self, t: f64) -> f64 {
@@ -143,5 +173,44 @@ mod tests {
         let c = Circle::new(2.0);
         assert!((c.perimeter() - 4.0 * std::f64::consts::PI).abs() < 1e-12);
         assert!((c.curvature(1.0) - 0.5).abs() < 1e-14);
+    }
+
+    #[test]
+    fn sampled_extent_matches_the_ellipse_closed_form() {
+        #[derive(Debug)]
+        struct Sampled(Ellipse);
+        impl Shape for Sampled {
+            fn point(&self, t: f64) -> Vec2 {
+                self.0.point(t)
+            }
+            fn tangent(&self, t: f64) -> Vec2 {
+                self.0.tangent(t)
+            }
+            fn second_derivative(&self, t: f64) -> Vec2 {
+                self.0.second_derivative(t)
+            }
+            fn level_set(&self, p: Vec2) -> f64 {
+                self.0.level_set(p)
+            }
+            fn level_set_gradient(&self, p: Vec2) -> Vec2 {
+                self.0.level_set_gradient(p)
+            }
+            fn bounding_radius(&self) -> f64 {
+                self.0.bounding_radius()
+            }
+            fn min_half_width(&self) -> f64 {
+                self.0.min_half_width()
+            }
+        }
+        let e = Ellipse::new(9.0, 4.5);
+        for k in 0..37 {
+            let a = k as f64 * 0.17;
+            let d = [a.cos(), a.sin()];
+            let exact = e.extent(d);
+            assert!(
+                (Sampled(e).extent(d) - exact).abs() < 1e-9 * exact,
+                "direction {a}"
+            );
+        }
     }
 }

@@ -2,6 +2,7 @@
 
 mod particle;
 mod properties;
+pub mod repulsion;
 
 pub use particle::Particle;
 pub use properties::{ElectricParams, FluidModel, FluidParams, NetFlux, EPSILON_0};

@@ -1,0 +1,323 @@
+//! Adaptive second-order time stepping of the rigid particles' positions and orientations.
+//!
+//! The particle ODE `dc_k/dt = U_k(state)`, `dα_k/dt = Ω_k(state)` (velocities from the coupled
+//! electric + Stokes evaluation, quasi-static) is advanced by Heun's method (explicit
+//! trapezoid), with the embedded Euler step as error estimate:
+//!
+//! ```text
+//!   k1 = f(y_n),  k2 = f(y_n + dt k1),  y_{n+1} = y_n + dt (k1 + k2)/2,
+//!   err = dt/2 |k2 - k1|           (positions, and angles times the particle's reach)
+//! ```
+//!
+//! A step is accepted when `err ≤ tol`; the next `dt = 0.9 dt sqrt(tol/err)` (order-1 estimate
+//! of an order-2 method), limited to a factor 0.2..2 per step, and always capped by
+//! `max_step`, the displacement bound (`|U| dt ≤ max_displacement`, a fraction of a cell, which
+//! also bounds marker migration to the neighbouring slab) and the rotation bound
+//! (`|Ω| dt ≤ max_rotation`, skipped for rotation-invariant shapes). Rejected steps are retried
+//! with the smaller `dt`; a step below `min_step` is an error, not a silent clamp.
+
+use crate::geometry::Vec2;
+
+/// Position and orientation of one particle.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BodyState {
+    pub center: Vec2,
+    pub angle: f64,
+}
+
+/// What one evaluation of the coupled problem gives for one particle.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Evaluation {
+    pub velocity: Vec2,
+    pub angular_velocity: f64,
+    pub force: Vec2,
+    pub torque: f64,
+}
+
+/// The coupled problem as the stepper sees it.
+pub trait RateModel {
+    type Error;
+    fn evaluate(&mut self, time: f64, states: &[BodyState])
+        -> Result<Vec<Evaluation>, Self::Error>;
+    /// Length that turns an angle error into a position error for particle `k` (its reach);
+    /// `None` for rotation-invariant particles, whose angle does not matter.
+    fn lever(&self, k: usize) -> Option<f64>;
+}
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StepControl {
+    pub max_step: f64,
+    pub min_step: f64,
+    /// Metres per step.
+    pub max_displacement: f64,
+    /// Radians per step.
+    pub max_rotation: f64,
+    /// Local error tolerance, metres.
+    pub tolerance: f64,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub enum StepError<E> {
+    Model(E),
+    StepTooSmall { time: f64, dt: f64 },
+}
+
+/// An accepted step.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Step {
+    pub dt: f64,
+    pub error: f64,
+    pub rejected: usize,
+}
+
+/// Heun integrator state: the evaluation at the current state and the proposed next dt.
+#[derive(Debug, Clone)]
+pub struct Heun {
+    pub control: StepControl,
+    pub dt: f64,
+    /// f(y_n), reused as the first stage.
+    pub current: Option<Vec<Evaluation>>,
+}
+
+fn advance(states: &[BodyState], rates: &[Evaluation], dt: f64) -> Vec<BodyState> {
+    states
+        .iter()
+        .zip(rates)
+        .map(|(s, r)| BodyState {
+            center: [
+                s.center[0] + dt * r.velocity[0],
+                s.center[1] + dt * r.velocity[1],
+            ],
+            angle: s.angle + dt * r.angular_velocity,
+        })
+        .collect()
+}
+
+impl Heun {
+    pub fn new(control: StepControl) -> Self {
+        Self {
+            control,
+            dt: control.max_step,
+            current: None,
+        }
+    }
+
+    /// Largest dt the displacement and rotation bounds allow for `rates`.
+    fn bound(&self, model: &impl RateModel, rates: &[Evaluation]) -> f64 {
+        let mut dt = self.control.max_step;
+        for (k, r) in rates.iter().enumerate() {
+            let speed = r.velocity[0].hypot(r.velocity[1]);
+            if speed > 0.0 {
+                dt = dt.min(self.control.max_displacement / speed);
+            }
+            if model.lever(k).is_some() && r.angular_velocity != 0.0 {
+                dt = dt.min(self.control.max_rotation / r.angular_velocity.abs());
+            }
+        }
+        dt
+    }
+
+    /// Evaluation at the current state (computed once and cached).
+    pub fn current<M: RateModel>(
+        &mut self,
+        model: &mut M,
+        time: f64,
+        states: &[BodyState],
+    ) -> Result<&[Evaluation], M::Error> {
+        if self.current.is_none() {
+            self.current = Some(model.evaluate(time, states)?);
+        }
+        Ok(self.current.as_deref().unwrap())
+    }
+
+    /// Takes one accepted step of at most `limit` (e.g. up to the next output time).
+    pub fn step<M: RateModel>(
+        &mut self,
+        model: &mut M,
+        time: f64,
+        states: &mut Vec<BodyState>,
+        limit: f64,
+    ) -> Result<Step, StepError<M::Error>> {
+        let k1 = self
+            .current(model, time, states)
+            .map_err(StepError::Model)?
+            .to_vec();
+        let mut dt = self.dt.min(self.bound(model, &k1)).min(limit);
+        let mut rejected = 0;
+        loop {
+            if dt < self.control.min_step && dt < limit {
+                return Err(StepError::StepTooSmall { time, dt });
+            }
+            let trial = advance(states, &k1, dt);
+            let k2 = model
+                .evaluate(time + dt, &trial)
+                .map_err(StepError::Model)?;
+            let mut err: f64 = 0.0;
+            for (k, (a, b)) in k1.iter().zip(&k2).enumerate() {
+                let dx =
+                    0.5 * dt * (b.velocity[0] - a.velocity[0]).hypot(b.velocity[1] - a.velocity[1]);
+                let da = model.lever(k).map_or(0.0, |l| {
+                    0.5 * dt * (b.angular_velocity - a.angular_velocity).abs() * l
+                });
+                err = err.max(dx).max(da);
+            }
+            let factor = if err > 0.0 {
+                (0.9 * (self.control.tolerance / err).sqrt()).clamp(0.2, 2.0)
+            } else {
+                2.0
+            };
+            if err <= self.control.tolerance {
+                let avg: Vec<Evaluation> = k1
+                    .iter()
+                    .zip(&k2)
+                    .map(|(a, b)| Evaluation {
+                        velocity: [
+                            0.5 * (a.velocity[0] + b.velocity[0]),
+                            0.5 * (a.velocity[1] + b.velocity[1]),
+                        ],
+                        angular_velocity: 0.5 * (a.angular_velocity + b.angular_velocity),
+                        ..*a
+                    })
+                    .collect();
+                *states = advance(states, &avg, dt);
+                // Keep the proposal of the error controller unless this step was cut short by
+                // `limit` only.
+                self.dt = if dt < limit || factor < 1.0 {
+                    (dt * factor).min(self.control.max_step)
+                } else {
+                    self.dt
+                };
+                self.current = None;
+                return Ok(Step {
+                    dt,
+                    error: err,
+                    rejected,
+                });
+            }
+            rejected += 1;
+            dt *= factor;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Particles on circular orbits about (1, 0) at unit angular speed, spinning at rate 2:
+    /// exact solution known in closed form.
+    struct Orbit;
+    impl RateModel for Orbit {
+        type Error = ();
+        fn evaluate(&mut self, _t: f64, s: &[BodyState]) -> Result<Vec<Evaluation>, ()> {
+            Ok(s.iter()
+                .map(|b| Evaluation {
+                    velocity: [-b.center[1], b.center[0] - 1.0],
+                    angular_velocity: 2.0,
+                    ..Default::default()
+                })
+                .collect())
+        }
+        fn lever(&self, _k: usize) -> Option<f64> {
+            Some(1.0)
+        }
+    }
+
+    fn run(control: StepControl, t_end: f64) -> (Vec<BodyState>, usize) {
+        let mut states = vec![BodyState {
+            center: [2.0, 0.0],
+            angle: 0.0,
+        }];
+        let mut h = Heun::new(control);
+        let (mut t, mut n) = (0.0, 0);
+        while t < t_end {
+            let s = h.step(&mut Orbit, t, &mut states, t_end - t).unwrap();
+            t += s.dt;
+            n += 1;
+        }
+        (states, n)
+    }
+
+    fn error(s: &[BodyState], t: f64) -> f64 {
+        (s[0].center[0] - 1.0 - t.cos()).hypot(s[0].center[1] - t.sin())
+    }
+
+    #[test]
+    fn fixed_steps_converge_at_second_order() {
+        let fixed = |dt: f64| StepControl {
+            max_step: dt,
+            min_step: 0.0,
+            max_displacement: 1e9,
+            max_rotation: 1e9,
+            tolerance: 1e9,
+        };
+        let e1 = error(&run(fixed(0.02), 1.0).0, 1.0);
+        let e2 = error(&run(fixed(0.01), 1.0).0, 1.0);
+        let ratio = e1 / e2;
+        assert!(
+            (3.6..4.4).contains(&ratio),
+            "ratio {ratio}, errors {e1} {e2}"
+        );
+    }
+
+    #[test]
+    fn adaptive_steps_meet_the_tolerance_and_the_displacement_bound() {
+        let c = StepControl {
+            max_step: 1.0,
+            min_step: 1e-9,
+            max_displacement: 1.0,
+            max_rotation: 0.1,
+            tolerance: 1e-6,
+        };
+        let (s, n) = run(c, 2.0);
+        // Global error ~ steps x local tolerance at most.
+        assert!(
+            error(&s, 2.0) < n as f64 * 1e-6,
+            "error {} after {n} steps",
+            error(&s, 2.0)
+        );
+        // Rotation bound 0.1 rad at Ω = 2: at least 40 steps over 2 s.
+        assert!(n >= 40, "{n}");
+        assert!((s[0].angle - 4.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn a_step_below_the_minimum_is_an_error() {
+        struct Blowup;
+        impl RateModel for Blowup {
+            type Error = ();
+            fn evaluate(&mut self, t: f64, s: &[BodyState]) -> Result<Vec<Evaluation>, ()> {
+                Ok(s.iter()
+                    .map(|_| Evaluation {
+                        velocity: [1e6 * t * t, 0.0],
+                        ..Default::default()
+                    })
+                    .collect())
+            }
+            fn lever(&self, _k: usize) -> Option<f64> {
+                None
+            }
+        }
+        let c = StepControl {
+            max_step: 1.0,
+            min_step: 1e-3,
+            max_displacement: 1e9,
+            max_rotation: 1.0,
+            tolerance: 1e-12,
+        };
+        let mut h = Heun::new(c);
+        let mut s = vec![BodyState {
+            center: [0.0, 0.0],
+            angle: 0.0,
+        }];
+        assert!(matches!(
+            h.step(&mut Blowup, 0.0, &mut s, 1.0),
+            Err(StepError::StepTooSmall { .. })
+        ));
+        assert_eq!(
+            s[0].center,
+            [0.0, 0.0],
+            "state unchanged after a failed step"
+        );
+    }
+}

@@ -1,5 +1,6 @@
 //! Physics: material properties, particles, electrostatics, Maxwell stress, hydrodynamics.
 
+pub mod multipole;
 mod particle;
 mod properties;
 pub mod repulsion;

@@ -1,1 +1,3 @@
+pub mod checkpoint;
 pub mod stepper;
+pub mod trajectory;

@@ -24,6 +24,9 @@ pub struct Header {
     pub time: f64,
     pub step: u64,
     pub next_dt: f64,
+    /// Index of the next output time (`index x every`) and next checkpoint time.
+    pub next_output: u64,
+    pub next_checkpoint: u64,
     /// FNV-1a hash of the scene text, hex.
     pub scene: String,
     pub arrays: Vec<(String, usize)>,
@@ -193,6 +196,8 @@ mod tests {
                 time: 0.25,
                 step,
                 next_dt: 0.01,
+                next_output: 3,
+                next_checkpoint: 1,
                 scene: fingerprint("scene text"),
                 arrays: vec![("states".into(), 3), ("phi".into(), 2)],
             },

@@ -1,3 +1,5 @@
 pub mod checkpoint;
+pub mod coupled;
+pub mod run;
 pub mod stepper;
 pub mod trajectory;

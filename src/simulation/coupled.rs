@@ -1,0 +1,156 @@
+//! The coupled particle problem seen by the time stepper: electric forces → loads →
+//! rigid velocities, behind two small traits so that each solver stays in its own layer.
+//!
+//! ```text
+//!   state (c_k, α_k) ──> ForceSolver (IIM + Maxwell stress) ──> F_k^DEP, τ_k^DEP
+//!                    ──> + repulsion + external loads ────────> F_k, τ_k
+//!                    ──> MobilitySolver (Stokes + rigid IB) ──> U_k, Ω_k
+//! ```
+//!
+//! The force reported with each evaluation (and in `trajectories.csv`) is the total
+//! non-hydrodynamic load `F_k` that the fluid's drag balances.
+
+use super::stepper::{BodyState, Evaluation, RateModel};
+use crate::geometry::Vec2;
+use crate::physics::repulsion::Repulsion;
+use crate::physics::Particle;
+
+/// A named global array of solver state that a checkpoint must keep (warm starts).
+pub type SavedArray = (String, Vec<f64>);
+
+/// DEP force and torque on every particle.
+pub trait ForceSolver {
+    fn forces(&mut self, particles: &[Particle]) -> Result<Vec<(Vec2, f64)>, String>;
+    /// State that changes the next solve's bits (warm starts), as global arrays.
+    fn save(&self) -> Vec<SavedArray> {
+        Vec::new()
+    }
+    fn restore(&mut self, _arrays: &[SavedArray]) -> Result<(), String> {
+        Ok(())
+    }
+}
+
+/// Rigid velocities driven by given loads.
+pub trait MobilitySolver {
+    fn velocities(
+        &mut self,
+        particles: &[Particle],
+        loads: &[(Vec2, f64)],
+    ) -> Result<Vec<(Vec2, f64)>, String>;
+    fn save(&self) -> Vec<SavedArray> {
+        Vec::new()
+    }
+    fn restore(&mut self, _arrays: &[SavedArray]) -> Result<(), String> {
+        Ok(())
+    }
+}
+
+pub struct CoupledModel<F, M> {
+    pub particles: Vec<Particle>,
+    pub forces: F,
+    pub mobility: M,
+    pub repulsion: Option<Repulsion>,
+    pub width: f64,
+    pub height: f64,
+    /// Number of coupled evaluations so far.
+    pub evaluations: usize,
+}
+
+impl<F: ForceSolver, M: MobilitySolver> CoupledModel<F, M> {
+    pub fn new(
+        particles: Vec<Particle>,
+        forces: F,
+        mobility: M,
+        repulsion: Option<Repulsion>,
+        width: f64,
+        height: f64,
+    ) -> Self {
+        Self {
+            particles,
+            forces,
+            mobility,
+            repulsion,
+            width,
+            height,
+            evaluations: 0,
+        }
+    }
+
+    pub fn states(&self) -> Vec<BodyState> {
+        self.particles
+            .iter()
+            .map(|p| BodyState {
+                center: p.pose.center,
+                angle: p.pose.angle,
+            })
+            .collect()
+    }
+}
+
+impl<F: ForceSolver, M: MobilitySolver> RateModel for CoupledModel<F, M> {
+    type Error = String;
+
+    fn evaluate(&mut self, time: f64, states: &[BodyState]) -> Result<Vec<Evaluation>, String> {
+        for (p, s) in self.particles.iter_mut().zip(states) {
+            p.pose.center = s.center;
+            p.pose.angle = s.angle;
+        }
+        let dep = self
+            .forces
+            .forces(&self.particles)
+            .map_err(|e| format!("t = {time:e} s: electric: {e}"))?;
+        let rep = match &self.repulsion {
+            Some(r) => r.loads(&self.particles, self.width, self.height),
+            None => vec![([0.0; 2], 0.0); self.particles.len()],
+        };
+        let loads: Vec<(Vec2, f64)> = self
+            .particles
+            .iter()
+            .zip(dep.iter().zip(&rep))
+            .map(|(p, ((fd, td), (fr, tr)))| {
+                (
+                    [
+                        fd[0] + fr[0] + p.external_force[0],
+                        fd[1] + fr[1] + p.external_force[1],
+                    ],
+                    td + tr + p.external_torque,
+                )
+            })
+            .collect();
+        for (k, (f, t)) in loads.iter().enumerate() {
+            if !(f[0].is_finite() && f[1].is_finite() && t.is_finite()) {
+                return Err(format!(
+                    "t = {time:e} s: non-finite force or torque on particle {k}"
+                ));
+            }
+        }
+        let vel = self
+            .mobility
+            .velocities(&self.particles, &loads)
+            .map_err(|e| format!("t = {time:e} s: hydrodynamics: {e}"))?;
+        self.evaluations += 1;
+        vel.iter()
+            .zip(&loads)
+            .enumerate()
+            .map(|(k, ((u, w), (f, t)))| {
+                if u[0].is_finite() && u[1].is_finite() && w.is_finite() {
+                    Ok(Evaluation {
+                        velocity: *u,
+                        angular_velocity: *w,
+                        force: *f,
+                        torque: *t,
+                    })
+                } else {
+                    Err(format!(
+                        "t = {time:e} s: non-finite velocity of particle {k}"
+                    ))
+                }
+            })
+            .collect()
+    }
+
+    fn lever(&self, k: usize) -> Option<f64> {
+        let s = &self.particles[k].shape;
+        (!s.is_rotation_invariant()).then(|| s.bounding_radius())
+    }
+}

@@ -1,0 +1,224 @@
+//! The run loop: step the coupled model from output time to output time, write the
+//! trajectory rows, call the field writers, checkpoint, and restart from a checkpoint.
+//!
+//! Output times are `k · every` (never accumulated, so they do not drift) and the end time;
+//! checkpoint times `j · checkpoint_every`. Steps are shortened to land on both exactly. A
+//! checkpoint keeps the particle states, the cached evaluation at the checkpoint time (the
+//! next step's first stage) and the solvers' warm-start state, so the restarted run repeats
+//! the uninterrupted one bit for bit.
+
+use super::checkpoint::{fingerprint, Checkpoint, Header};
+use super::coupled::{CoupledModel, ForceSolver, MobilitySolver, SavedArray};
+use super::stepper::{BodyState, Evaluation, Heun, StepError};
+use super::trajectory;
+use std::path::PathBuf;
+
+#[derive(Debug, Clone)]
+pub struct RunConfig {
+    pub end: f64,
+    pub output_every: f64,
+    pub checkpoint_every: Option<f64>,
+    pub dir: PathBuf,
+    pub scene_text: String,
+    /// Rank 0: the one that writes trajectories and checkpoints.
+    pub root: bool,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunSummary {
+    pub steps: u64,
+    pub rejected: usize,
+    pub evaluations: usize,
+    pub time: f64,
+    /// States and evaluations at each output time.
+    pub history: Vec<(f64, Vec<BodyState>, Vec<Evaluation>)>,
+}
+
+fn flatten_states(s: &[BodyState]) -> Vec<f64> {
+    s.iter()
+        .flat_map(|b| [b.center[0], b.center[1], b.angle])
+        .collect()
+}
+
+fn flatten_evals(e: &[Evaluation]) -> Vec<f64> {
+    e.iter()
+        .flat_map(|v| {
+            [
+                v.velocity[0],
+                v.velocity[1],
+                v.angular_velocity,
+                v.force[0],
+                v.force[1],
+                v.torque,
+            ]
+        })
+        .collect()
+}
+
+fn unflatten(states: &[f64], evals: &[f64]) -> (Vec<BodyState>, Vec<Evaluation>) {
+    let s = states
+        .chunks_exact(3)
+        .map(|c| BodyState {
+            center: [c[0], c[1]],
+            angle: c[2],
+        })
+        .collect();
+    let e = evals
+        .chunks_exact(6)
+        .map(|c| Evaluation {
+            velocity: [c[0], c[1]],
+            angular_velocity: c[2],
+            force: [c[3], c[4]],
+            torque: c[5],
+        })
+        .collect();
+    (s, e)
+}
+
+/// Runs to `cfg.end`, from the start or from `restart`. `on_output` writes fields at each
+/// output time (collectively on all ranks).
+pub fn run<F: ForceSolver, M: MobilitySolver>(
+    model: &mut CoupledModel<F, M>,
+    stepper: &mut Heun,
+    cfg: &RunConfig,
+    restart: Option<&Checkpoint>,
+    mut on_output: impl FnMut(
+        f64,
+        &[BodyState],
+        &[Evaluation],
+        &CoupledModel<F, M>,
+    ) -> Result<(), String>,
+    mut progress: impl FnMut(f64),
+) -> Result<RunSummary, String> {
+    let traj = cfg.dir.join("trajectories.csv");
+    let scene = fingerprint(&cfg.scene_text);
+    let io = |e: std::io::Error| format!("{}: {e}", traj.display());
+    let mut states = model.states();
+    let (mut t, mut step, mut k_out, mut k_ck);
+    let mut summary = RunSummary {
+        steps: 0,
+        rejected: 0,
+        evaluations: 0,
+        time: 0.0,
+        history: Vec::new(),
+    };
+    match restart {
+        Some(ck) => {
+            let h = &ck.header;
+            let missing = |n: &str| format!("checkpoint has no array `{n}`");
+            let (s, e) = unflatten(
+                ck.array("states").ok_or_else(|| missing("states"))?,
+                ck.array("current").ok_or_else(|| missing("current"))?,
+            );
+            if s.len() != model.particles.len() {
+                return Err(format!(
+                    "checkpoint holds {} particles, the scene {}",
+                    s.len(),
+                    model.particles.len()
+                ));
+            }
+            states = s;
+            let saved = |prefix: &str| -> Vec<SavedArray> {
+                h.arrays
+                    .iter()
+                    .zip(&ck.arrays)
+                    .filter_map(|((n, _), a)| {
+                        n.strip_prefix(prefix).map(|n| (n.to_string(), a.clone()))
+                    })
+                    .collect()
+            };
+            model.forces.restore(&saved("force."))?;
+            model.mobility.restore(&saved("mobility."))?;
+            for (p, s) in model.particles.iter_mut().zip(&states) {
+                p.pose.center = s.center;
+                p.pose.angle = s.angle;
+            }
+            stepper.current = Some(e);
+            stepper.dt = h.next_dt;
+            (t, step, k_out, k_ck) = (h.time, h.step, h.next_output, h.next_checkpoint);
+            if cfg.root {
+                trajectory::truncate_after(&traj, t).map_err(io)?;
+            }
+        }
+        None => {
+            (t, step, k_out, k_ck) = (0.0, 0, 0, 1);
+            if cfg.root && traj.exists() {
+                std::fs::remove_file(&traj).map_err(io)?;
+            }
+        }
+    }
+    loop {
+        let t_out = (k_out as f64 * cfg.output_every).min(cfg.end);
+        if t == t_out {
+            let evals = stepper.current(model, t, &states)?.to_vec();
+            if cfg.root {
+                trajectory::append(&traj, &trajectory::rows(t, &states, &evals)).map_err(io)?;
+            }
+            on_output(t, &states, &evals, model)?;
+            summary.history.push((t, states.clone(), evals));
+            k_out += 1;
+        }
+        if let Some(every) = cfg.checkpoint_every {
+            if t == (k_ck as f64 * every).min(cfg.end) && t > 0.0 {
+                let evals = stepper.current(model, t, &states)?.to_vec();
+                k_ck += 1;
+                if cfg.root {
+                    let mut arrays: Vec<SavedArray> = vec![
+                        ("states".into(), flatten_states(&states)),
+                        ("current".into(), flatten_evals(&evals)),
+                    ];
+                    arrays.extend(
+                        model
+                            .forces
+                            .save()
+                            .into_iter()
+                            .map(|(n, a)| (format!("force.{n}"), a)),
+                    );
+                    arrays.extend(
+                        model
+                            .mobility
+                            .save()
+                            .into_iter()
+                            .map(|(n, a)| (format!("mobility.{n}"), a)),
+                    );
+                    let header = Header {
+                        time: t,
+                        step,
+                        next_dt: stepper.dt,
+                        next_output: k_out,
+                        next_checkpoint: k_ck,
+                        scene: scene.clone(),
+                        arrays: arrays.iter().map(|(n, a)| (n.clone(), a.len())).collect(),
+                    };
+                    Checkpoint {
+                        header,
+                        arrays: arrays.into_iter().map(|(_, a)| a).collect(),
+                    }
+                    .write(&cfg.dir)
+                    .map_err(|e| e.to_string())?;
+                }
+            }
+        }
+        if t >= cfg.end {
+            break;
+        }
+        let mut target = (k_out as f64 * cfg.output_every).min(cfg.end);
+        if let Some(every) = cfg.checkpoint_every {
+            target = target.min(k_ck as f64 * every);
+        }
+        let s = stepper.step(model, t, &mut states, target - t).map_err(|e| match e {
+            StepError::Model(m) => m,
+            StepError::StepTooSmall { time, dt } => {
+                format!("t = {time:e} s: the time step fell to {dt:e} s, below the minimum; the particle motion is too stiff for [time] settings")
+            }
+        })?;
+        t = if s.dt == target - t { target } else { t + s.dt };
+        step += 1;
+        summary.rejected += s.rejected;
+        progress(t);
+    }
+    summary.steps = step;
+    summary.time = t;
+    summary.evaluations = model.evaluations;
+    Ok(summary)
+}

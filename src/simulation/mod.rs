@@ -2,4 +2,5 @@ pub mod checkpoint;
 pub mod coupled;
 pub mod run;
 pub mod stepper;
+pub mod summary;
 pub mod trajectory;

@@ -1,0 +1,180 @@
+//! The one-screen summary at the end of a run: where the pair (or chain) ended relative to
+//! the field, which way it turned, when it settled, and how far each particle travelled.
+
+use super::run::RunSummary;
+use super::stepper::BodyState;
+use std::fmt::Write as _;
+
+/// Angle of the line from particle `i` to particle `j`, degrees, folded to (−90°, 90°]
+/// (a line of centres has no direction: θ and θ + 180° are the same chain).
+pub fn line_angle(states: &[BodyState], i: usize, j: usize) -> f64 {
+    let (a, b) = (states[i].center, states[j].center);
+    let t = (b[1] - a[1]).atan2(b[0] - a[0]).to_degrees();
+    let mut f = t.rem_euclid(180.0);
+    if f > 90.0 {
+        f -= 180.0;
+    }
+    f
+}
+
+/// Pair-angle series of particles 0 and 1, unwrapped so it is continuous in time.
+pub fn pair_angles(summary: &RunSummary) -> Vec<(f64, f64)> {
+    let mut out: Vec<(f64, f64)> = Vec::with_capacity(summary.history.len());
+    for (t, s, _) in &summary.history {
+        let (a, b) = (s[0].center, s[1].center);
+        let mut th = (b[1] - a[1]).atan2(b[0] - a[0]).to_degrees();
+        if let Some(&(_, prev)) = out.last() {
+            th += 360.0 * ((prev - th) / 360.0).round();
+        }
+        out.push((*t, th));
+    }
+    out
+}
+
+/// Orientation of a chain relative to the field (x): "parallel" within 5°, "perpendicular"
+/// within 5° of 90°, else the angle.
+pub fn orientation(angle_deg: f64) -> String {
+    let a = angle_deg.rem_euclid(180.0);
+    let off_parallel = a.min(180.0 - a);
+    if off_parallel <= 5.0 {
+        "parallel to the field".into()
+    } else if (a - 90.0).abs() <= 5.0 {
+        "perpendicular to the field".into()
+    } else {
+        format!("at {off_parallel:.1}° from the field")
+    }
+}
+
+/// First output time after which the pair angle stays within `tol` degrees of the nearest of
+/// 0° and 90° (mod 180°) that it ends at; `None` if it never settles there.
+pub fn settle_time(series: &[(f64, f64)], tol: f64) -> Option<f64> {
+    let &(_, last) = series.last()?;
+    let off = |a: f64| {
+        let r = a.rem_euclid(90.0);
+        r.min(90.0 - r)
+    };
+    if off(last) > tol {
+        return None;
+    }
+    let mut settled = None;
+    for &(t, a) in series {
+        if off(a) <= tol {
+            settled.get_or_insert(t);
+        } else {
+            settled = None;
+        }
+    }
+    settled
+}
+
+pub fn render(summary: &RunSummary) -> String {
+    let mut s = String::new();
+    let (t_end, last, _) = summary
+        .history
+        .last()
+        .expect("a run has at least its initial output");
+    let first = &summary.history[0].1;
+    let _ = writeln!(
+        s,
+        "finished at t = {t_end} s: {} steps ({} rejected), {} coupled evaluations",
+        summary.steps, summary.rejected, summary.evaluations
+    );
+    if last.len() >= 2 {
+        let series = pair_angles(summary);
+        let (a0, a1) = (series[0].1, series.last().unwrap().1);
+        let turn = if a1 < a0 {
+            "clockwise"
+        } else {
+            "counter-clockwise"
+        };
+        let _ = writeln!(
+            s,
+            "pair 0-1: line of centres from {a0:.2}° to {:.2}° ({turn} by {:.2}°), {}",
+            line_angle(last, 0, 1),
+            (a1 - a0).abs(),
+            orientation(a1)
+        );
+        match settle_time(&series, 5.0) {
+            Some(t) => {
+                let _ = writeln!(
+                    s,
+                    "pair 0-1: within 5° of its final orientation from t = {t} s"
+                );
+            }
+            None => {
+                let _ = writeln!(
+                    s,
+                    "pair 0-1: not yet within 5° of parallel or perpendicular"
+                );
+            }
+        }
+    }
+    for k in 0..last.len() {
+        let path: f64 = summary
+            .history
+            .windows(2)
+            .map(|w| {
+                let (a, b) = (w[0].1[k].center, w[1].1[k].center);
+                (b[0] - a[0]).hypot(b[1] - a[1])
+            })
+            .sum();
+        let net =
+            (last[k].center[0] - first[k].center[0]).hypot(last[k].center[1] - first[k].center[1]);
+        let _ = writeln!(
+            s,
+            "particle {k}: travelled {:.3} µm (net {:.3} µm), turned {:.2}°",
+            path * 1e6,
+            net * 1e6,
+            (last[k].angle - first[k].angle).to_degrees()
+        );
+    }
+    s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn angles_fold_unwrap_and_settle() {
+        let st = |x: f64, y: f64| {
+            vec![
+                BodyState {
+                    center: [0.0, 0.0],
+                    angle: 0.0,
+                },
+                BodyState {
+                    center: [x, y],
+                    angle: 0.0,
+                },
+            ]
+        };
+        assert!((line_angle(&st(-1.0, -1.0), 0, 1) - 45.0).abs() < 1e-12);
+        assert!((line_angle(&st(1.0, -1.0), 0, 1) + 45.0).abs() < 1e-12);
+        assert_eq!(orientation(178.0), "parallel to the field");
+        assert_eq!(orientation(-87.0), "perpendicular to the field");
+        let series = [
+            (0.0, 45.0),
+            (1.0, 20.0),
+            (2.0, 4.0),
+            (3.0, 6.0),
+            (4.0, 3.0),
+            (5.0, 0.5),
+        ];
+        assert_eq!(settle_time(&series, 5.0), Some(4.0));
+        assert_eq!(settle_time(&[(0.0, 45.0), (1.0, 30.0)], 5.0), None);
+        // Unwrapping: a chain crossing ±180° stays continuous.
+        let h = RunSummary {
+            steps: 2,
+            rejected: 0,
+            evaluations: 3,
+            time: 1.0,
+            history: vec![
+                (0.0, st(-1.0, 0.01), vec![]),
+                (1.0, st(-1.0, -0.01), vec![]),
+            ],
+        };
+        let p = pair_angles(&h);
+        assert!((p[1].1 - p[0].1).abs() < 2.0, "{p:?}");
+    }
+}

@@ -6,6 +6,8 @@
 //! physics (electrostatics, Maxwell stress, hydrodynamics, particles) → simulation (scene,
 //! time stepping, outputs). MPI stays inside the `decomposition` crate.
 
+pub mod cli;
 pub mod geometry;
 pub mod grid;
 pub mod physics;
+pub mod simulation;

@@ -1,0 +1,322 @@
+//! The `depsim` command line (clap): `run`, `check`, `forces`, `velocities`, `bench`.
+//!
+//! Every rank parses the arguments and validates the same scene text (rank 0 reads the file
+//! and broadcasts it), so all ranks agree on the outcome; only rank 0 prints. Each subcommand
+//! is one function of the validated scene returning `Result<(), Failure>`; the exit code
+//! follows from the failure kind:
+//!
+//! | code | meaning |
+//! |---|---|
+//! | 0 | success |
+//! | 1 | the computation failed |
+//! | 2 | invalid input: bad arguments or an invalid scene (nothing was computed or written) |
+//! | 3 | the requested computation is not available in this build |
+
+use crate::simulation::log::Log;
+use crate::simulation::scene::{Limits, Scene, SceneError, SceneErrors, DEFAULT_SOURCE};
+use clap::{Parser, Subcommand};
+use decomposition::Environment;
+use std::ffi::OsString;
+use std::path::{Path, PathBuf};
+
+pub const EXIT_OK: u8 = 0;
+pub const EXIT_FAILED: u8 = 1;
+pub const EXIT_INVALID: u8 = 2;
+pub const EXIT_NOT_AVAILABLE: u8 = 3;
+
+#[derive(Debug, Parser)]
+#[command(
+    name = "depsim",
+    version,
+    about = "2D DC dielectrophoresis: immersed interface electrostatics, Maxwell stress forces, \
+             immersed boundary Stokes flow, MPI slabs",
+    after_help = "Scene files are TOML (lengths in µm); see docs/scene.md. \
+                  Exit codes: 0 ok, 1 failed, 2 invalid input, 3 not available."
+)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Run a scene in time and write its outputs.
+    Run {
+        /// Scene file; without it, the embedded default scene (the paper's case 2c).
+        scene: Option<PathBuf>,
+        /// Continue from the newest checkpoint in this output directory.
+        #[arg(long, value_name = "DIR")]
+        restart: Option<PathBuf>,
+    },
+    /// Validate a scene and report every problem found.
+    Check {
+        scene: PathBuf,
+        /// Validate for this many MPI ranks (default: the ranks of this run).
+        #[arg(long, value_name = "N")]
+        ranks: Option<usize>,
+    },
+    /// Electrostatics only: DEP force and torque on every particle (SI, per metre of depth).
+    Forces {
+        scene: PathBuf,
+        /// Print JSON on stdout instead of a table.
+        #[arg(long)]
+        json: bool,
+    },
+    /// One coupled evaluation: DEP force, torque and the rigid velocities they drive.
+    Velocities {
+        scene: PathBuf,
+        /// Print JSON on stdout instead of a table.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Run a solver benchmark (run time against error).
+    Bench {
+        /// What to benchmark; without it, all benchmarks.
+        what: Option<String>,
+    },
+}
+
+/// Why a subcommand did not succeed.
+#[derive(Debug)]
+pub enum Failure {
+    /// Bad input; the messages name the key or argument at fault.
+    Invalid(SceneErrors),
+    /// The computation is not part of this build yet.
+    NotAvailable(String),
+    /// The computation started and failed.
+    Failed(Box<dyn std::error::Error + Send + Sync>),
+}
+
+impl Failure {
+    pub fn exit_code(&self) -> u8 {
+        match self {
+            Self::Invalid(_) => EXIT_INVALID,
+            Self::NotAvailable(_) => EXIT_NOT_AVAILABLE,
+            Self::Failed(_) => EXIT_FAILED,
+        }
+    }
+
+    /// The lines printed on stderr for this failure.
+    pub fn lines(&self) -> Vec<String> {
+        match self {
+            Self::Invalid(e) => {
+                let mut v: Vec<String> = e
+                    .errors
+                    .iter()
+                    .map(|x| format!("error: {}: {x}", e.source))
+                    .collect();
+                let n = e.len();
+                let s = if n == 1 { "" } else { "s" };
+                v.push(format!("error: {}: {n} problem{s} found", e.source));
+                v
+            }
+            Self::NotAvailable(what) => vec![format!("error: {what}")],
+            Self::Failed(e) => vec![format!("error: {e}")],
+        }
+    }
+}
+
+/// Any error raised by a computation is a [`Failure::Failed`], except scene errors, which
+/// stay [`Failure::Invalid`].
+impl<E: std::error::Error + Send + Sync + 'static> From<E> for Failure {
+    fn from(e: E) -> Self {
+        let boxed: Box<dyn std::error::Error + Send + Sync> = Box::new(e);
+        match boxed.downcast::<SceneErrors>() {
+            Ok(s) => Self::Invalid(*s),
+            Err(other) => Self::Failed(other),
+        }
+    }
+}
+
+fn not_available(command: &str, what: &str, scene: Option<&Scene>) -> Failure {
+    let checked = scene.map_or(String::new(), |s| {
+        format!(
+            " The scene {} is valid; nothing was computed or written.",
+            s.source
+        )
+    });
+    Failure::NotAvailable(format!(
+        "depsim {command}: {what} is not yet available in this build.{checked}"
+    ))
+}
+
+/// Parses `args` (program name first), runs the subcommand, prints on rank 0, and returns
+/// the exit code; the same on every rank.
+pub fn main(env: &Environment, args: impl IntoIterator<Item = OsString>) -> u8 {
+    let log = Log::new(env.comm());
+    let cli = match Cli::try_parse_from(args) {
+        Ok(cli) => cli,
+        Err(e) => {
+            if log.speaks() {
+                let _ = e.print();
+            }
+            return if e.use_stderr() {
+                EXIT_INVALID
+            } else {
+                EXIT_OK
+            };
+        }
+    };
+    match dispatch(&cli.command, env, &log) {
+        Ok(()) => EXIT_OK,
+        Err(f) => {
+            if log.speaks() {
+                for line in f.lines() {
+                    eprintln!("{line}");
+                }
+            }
+            f.exit_code()
+        }
+    }
+}
+
+fn dispatch(command: &Command, env: &Environment, log: &Log) -> Result<(), Failure> {
+    let limits = Limits::ranks(env.comm().size());
+    match command {
+        Command::Run { scene, restart } => {
+            if let Some(dir) = restart {
+                if !dir.is_dir() {
+                    return Err(invalid_argument(
+                        "--restart",
+                        format!("{} is not a directory", dir.display()),
+                    ));
+                }
+            }
+            let scene = load_scene(scene.as_deref(), env, &limits)?;
+            run(&scene, restart.as_deref(), env, log)
+        }
+        Command::Check { scene, ranks } => {
+            let limits = match ranks {
+                Some(0) => return Err(invalid_argument("--ranks", "must be at least 1")),
+                Some(n) => Limits::ranks(*n),
+                None => limits,
+            };
+            let scene = load_scene(Some(scene), env, &limits)?;
+            check(&scene, &limits, env)
+        }
+        Command::Forces { scene, json } => {
+            let scene = load_scene(Some(scene), env, &limits)?;
+            forces(&scene, env, *json)
+        }
+        Command::Velocities { scene, json } => {
+            let scene = load_scene(Some(scene), env, &limits)?;
+            velocities(&scene, env, *json)
+        }
+        Command::Bench { what } => bench(what.as_deref(), env, log),
+    }
+}
+
+fn invalid_argument(arg: &str, message: impl Into<String>) -> Failure {
+    Failure::Invalid(SceneErrors {
+        source: "command line".to_string(),
+        errors: vec![SceneError::new(arg, None, message)],
+    })
+}
+
+/// Reads the scene on rank 0, broadcasts the text, and validates it on every rank.
+pub fn load_scene(
+    path: Option<&Path>,
+    env: &Environment,
+    limits: &Limits,
+) -> Result<Scene, Failure> {
+    let Some(path) = path else {
+        return Ok(Scene::default_scene(limits)?);
+    };
+    let comm = env.comm();
+    let source = path.display().to_string();
+    // First byte: 0 text follows, 1 a read error message follows.
+    let packet = if comm.is_root() {
+        match crate::simulation::scene::read_text(path) {
+            Ok(text) => [&[0u8][..], text.as_bytes()].concat(),
+            Err(msg) => [&[1u8][..], msg.as_bytes()].concat(),
+        }
+    } else {
+        Vec::new()
+    };
+    let packet = comm.broadcast_bytes(0, &packet);
+    let (flag, body) = packet.split_first().unwrap_or((&1, b"empty broadcast"));
+    let body = String::from_utf8_lossy(body).into_owned();
+    if *flag != 0 {
+        return Err(Failure::Invalid(SceneErrors {
+            source,
+            errors: vec![SceneError::new("", None, body)],
+        }));
+    }
+    Ok(Scene::from_toml(&body, &source, limits)?)
+}
+
+/// `depsim check`: the scene is valid; say what it holds.
+pub fn check(scene: &Scene, limits: &Limits, env: &Environment) -> Result<(), Failure> {
+    if env.comm().is_root() {
+        let g = &scene.grid;
+        let gap = scene.min_gap().map_or(String::new(), |d| {
+            format!(", closest surface gap {:.4} µm", d * 1e6)
+        });
+        let n = scene.particles.len();
+        println!(
+            "ok: {}: {} x {} µm, {} x {} cells of {:.4} µm, {n} particle{}{gap}; valid for {} rank{}",
+            scene.source,
+            g.width * 1e6,
+            g.height * 1e6,
+            g.nx,
+            g.ny,
+            g.h * 1e6,
+            if n == 1 { "" } else { "s" },
+            limits.ranks,
+            if limits.ranks == 1 { "" } else { "s" },
+        );
+    }
+    Ok(())
+}
+
+/// `depsim run`: time stepping with outputs.
+pub fn run(
+    scene: &Scene,
+    restart: Option<&Path>,
+    _env: &Environment,
+    log: &Log,
+) -> Result<(), Failure> {
+    let from = if scene.source == DEFAULT_SOURCE {
+        "the embedded default scene (case 2c)".to_string()
+    } else {
+        scene.source.clone()
+    };
+    log.info(format_args!(
+        "scene {from}: {} particles, {} x {} cells",
+        scene.particles.len(),
+        scene.grid.nx,
+        scene.grid.ny
+    ));
+    let what = if restart.is_some() {
+        "restarting from a checkpoint"
+    } else {
+        "time stepping"
+    };
+    Err(not_available("run", what, Some(scene)))
+}
+
+/// `depsim forces`: electrostatics only.
+pub fn forces(scene: &Scene, _env: &Environment, _json: bool) -> Result<(), Failure> {
+    Err(not_available(
+        "forces",
+        "the electrostatic force evaluation",
+        Some(scene),
+    ))
+}
+
+/// `depsim velocities`: one coupled electric + fluid evaluation.
+pub fn velocities(scene: &Scene, _env: &Environment, _json: bool) -> Result<(), Failure> {
+    Err(not_available(
+        "velocities",
+        "the coupled velocity evaluation",
+        Some(scene),
+    ))
+}
+
+/// `depsim bench`.
+pub fn bench(what: Option<&str>, _env: &Environment, _log: &Log) -> Result<(), Failure> {
+    let what = what.map_or("benchmarking".to_string(), |w| {
+        format!("the `{w}` benchmark")
+    });
+    Err(not_available("bench", &what, None))
+}

@@ -1,0 +1,485 @@
+//! [`RawScene`] → [`Scene`]: required keys, ranges, units, geometry, resolution, ranks.
+//!
+//! Lengths µm → m, angles degrees → radians. Every problem is reported with its key path;
+//! checks that need other keys (particles against the grid, pairs of particles) run only on
+//! the parts that passed their own checks, so one mistake does not cascade into many.
+
+use super::error::SceneError;
+use super::raw::*;
+use super::read::Lines;
+use super::{
+    gap, Limits, OutputParams, ParticleInfo, RepulsionParams, Scene, ShapeKind, SolverParams,
+    TimeParams,
+};
+use crate::geometry::{Circle, Ellipse, Pose, Shape};
+use crate::grid::Grid;
+use crate::physics::{ElectricParams, FluidModel, FluidParams, NetFlux, Particle};
+use decomposition::Partition;
+use std::sync::Arc;
+
+/// µm → m.
+const UM: f64 = 1e-6;
+/// Fewest cells across a particle's smallest semi-axis.
+pub const MIN_CELLS_ACROSS: f64 = 3.0;
+/// Largest cell count per axis (memory, not numerics, is the limit).
+pub const MAX_CELLS: i64 = 1 << 20;
+/// Relative round-off allowed between the x and y cell sizes.
+const SQUARE_TOLERANCE: f64 = 1e-9;
+
+struct Checker<'a> {
+    lines: &'a Lines,
+    errors: &'a mut Vec<SceneError>,
+}
+
+impl Checker<'_> {
+    fn err(&mut self, path: &str, msg: impl Into<String>) {
+        // A key without a line of its own (missing) points at its table.
+        let line = self.lines.get(path).or_else(|| {
+            let parent = path.rsplit_once('.').map_or("", |(p, _)| p);
+            self.lines.get(parent)
+        });
+        self.errors.push(SceneError::new(path, line, msg));
+    }
+
+    fn required<T: Copy>(&mut self, path: &str, v: Option<T>, what: &str) -> Option<T> {
+        if v.is_none() {
+            self.err(path, format!("missing required key ({what})"));
+        }
+        v
+    }
+
+    fn finite(&mut self, path: &str, v: f64) -> Option<f64> {
+        if v.is_finite() {
+            Some(v)
+        } else {
+            self.err(path, format!("must be a finite number, got {v}"));
+            None
+        }
+    }
+
+    /// `v > 0` and finite.
+    fn positive(&mut self, path: &str, v: f64, unit: &str) -> Option<f64> {
+        let v = self.finite(path, v)?;
+        if v > 0.0 {
+            Some(v)
+        } else {
+            self.err(path, format!("must be positive, got {v}{unit}"));
+            None
+        }
+    }
+
+    fn positive_or(&mut self, path: &str, v: Option<f64>, default: f64, unit: &str) -> Option<f64> {
+        self.positive(path, v.unwrap_or(default), unit)
+    }
+
+    fn finite_pair(&mut self, path: &str, v: [f64; 2]) -> Option<[f64; 2]> {
+        if v.iter().all(|x| x.is_finite()) {
+            Some(v)
+        } else {
+            self.err(path, format!("must be finite numbers, got {v:?}"));
+            None
+        }
+    }
+}
+
+pub fn validate(
+    raw: &RawScene,
+    lines: &Lines,
+    limits: &Limits,
+    errors: &mut Vec<SceneError>,
+) -> Option<Scene> {
+    let mut c = Checker { lines, errors };
+    let grid = domain(&mut c, raw.domain.as_ref(), limits);
+    let electric = electric(&mut c, raw.electric.as_ref());
+    let fluid = fluid(&mut c, raw.fluid.as_ref());
+    let (particles, info) = particles(&mut c, raw.particles.as_deref().unwrap_or(&[]), &grid);
+    let time = time(&mut c, raw.time.as_ref());
+    let output = output(&mut c, raw.output.as_ref());
+    let repulsion = repulsion(&mut c, raw.repulsion.as_ref(), grid.as_ref().map(|g| g.h));
+    let solver = solver(&mut c, raw.solver.as_ref());
+    Some(Scene {
+        grid: grid?,
+        electric: electric?,
+        fluid: fluid?,
+        particles: particles?,
+        info,
+        time: time?,
+        output: output?,
+        repulsion: repulsion?,
+        solver: solver?,
+        text: String::new(),
+        source: String::new(),
+    })
+}
+
+fn domain(c: &mut Checker, d: Option<&RawDomain>, limits: &Limits) -> Option<Grid> {
+    let empty = RawDomain::default();
+    let d = d.unwrap_or(&empty);
+    let width = c.positive_or("domain.width", d.width, 150.0, " µm");
+    let height = c.positive_or("domain.height", d.height, 150.0, " µm");
+    let cells = c.required("domain.cells", d.cells, "cells in x and y, e.g. [256, 256]");
+    let cells = cells.and_then(|[nx, ny]| {
+        let mut ok = true;
+        for (n, axis) in [(nx, "x"), (ny, "y")] {
+            if n <= 0 {
+                c.err(
+                    "domain.cells",
+                    format!("cells in {axis} must be positive, got {n}"),
+                );
+                ok = false;
+            } else if n > MAX_CELLS {
+                c.err(
+                    "domain.cells",
+                    format!("{n} cells in {axis} is more than the supported {MAX_CELLS}"),
+                );
+                ok = false;
+            }
+        }
+        ok.then_some((nx as usize, ny as usize))
+    });
+    let (width, height, (nx, ny)) = (width?, height?, cells?);
+    let (hx, hy) = (width / nx as f64, height / ny as f64);
+    if (hx - hy).abs() > SQUARE_TOLERANCE * hx.max(hy) {
+        c.err(
+            "domain.cells",
+            format!(
+                "cells must be square: width/nx = {width}/{nx} = {hx} µm but height/ny = \
+                 {height}/{ny} = {hy} µm; choose cells in proportion to [width, height]"
+            ),
+        );
+        return None;
+    }
+    if let Err(e) = Partition::new(nx, limits.ranks, limits.min_columns) {
+        c.err("domain.cells", e.to_string());
+        return None;
+    }
+    Some(Grid::new(width * UM, height * UM, nx, ny))
+}
+
+fn electric(c: &mut Checker, e: Option<&RawElectric>) -> Option<ElectricParams> {
+    let empty = RawElectric::default();
+    let e = e.unwrap_or(&empty);
+    let left = c.finite("electric.left_potential", e.left_potential.unwrap_or(-0.5));
+    let right = c.finite("electric.right_potential", e.right_potential.unwrap_or(0.5));
+    Some(ElectricParams {
+        left_potential: left?,
+        right_potential: right?,
+    })
+}
+
+fn fluid(c: &mut Checker, f: Option<&RawFluid>) -> Option<FluidParams> {
+    let empty = RawFluid::default();
+    let f = f.unwrap_or(&empty);
+    let sigma = c.positive_or("fluid.conductivity", f.conductivity, 1e-4, " S/m");
+    let eps = c.positive_or(
+        "fluid.relative_permittivity",
+        f.relative_permittivity,
+        80.0,
+        "",
+    );
+    let mu = c.positive_or("fluid.viscosity", f.viscosity, 1e-3, " Pa s");
+    let rho = c.positive_or("fluid.density", f.density, 1000.0, " kg/m^3");
+    let model = match f.model.unwrap_or(RawModel::Auto) {
+        RawModel::Stokes => FluidModel::Stokes,
+        RawModel::NavierStokes => FluidModel::NavierStokes,
+        RawModel::Auto => FluidModel::Auto,
+    };
+    let net_flux = match f.net_flux.unwrap_or(RawNetFlux::Free) {
+        RawNetFlux::Free => NetFlux::Free,
+        RawNetFlux::Zero => NetFlux::Zero,
+    };
+    Some(FluidParams {
+        conductivity: sigma?,
+        relative_permittivity: eps?,
+        viscosity: mu?,
+        density: rho?,
+        model,
+        net_flux,
+    })
+}
+
+/// One particle's own keys; `None` if any is wrong.
+fn particle(c: &mut Checker, i: usize, p: &RawParticle) -> Option<(Particle, ParticleInfo)> {
+    let key = |k: &str| format!("particles[{i}].{k}");
+    let shape = c.required(&key("shape"), p.shape, "\"circle\" or \"ellipse\"");
+    let mut ok = true;
+    let semi_axes = match shape {
+        Some(RawShape::Circle) => {
+            if p.semi_axes.is_some() {
+                c.err(
+                    &key("semi_axes"),
+                    "a circle takes `radius`, not `semi_axes`",
+                );
+                ok = false;
+            }
+            c.required(&key("radius"), p.radius, "circle radius in µm")
+                .and_then(|r| c.positive(&key("radius"), r, " µm"))
+                .map(|r| [r, r])
+        }
+        Some(RawShape::Ellipse) => {
+            if p.radius.is_some() {
+                c.err(&key("radius"), "an ellipse takes `semi_axes`, not `radius`");
+                ok = false;
+            }
+            let s = c.required(&key("semi_axes"), p.semi_axes, "[a, b] in µm");
+            s.and_then(|s| c.finite_pair(&key("semi_axes"), s))
+                .and_then(|[a, b]| {
+                    if a > 0.0 && b > 0.0 {
+                        Some([a, b])
+                    } else {
+                        c.err(
+                            &key("semi_axes"),
+                            format!("degenerate ellipse: both semi-axes must be positive, got [{a}, {b}] µm"),
+                        );
+                        None
+                    }
+                })
+        }
+        None => None,
+    };
+    let angle = c.finite(&key("angle"), p.angle.unwrap_or(0.0));
+    let center = c
+        .required(&key("center"), p.center, "[x, y] in µm")
+        .and_then(|v| c.finite_pair(&key("center"), v));
+    let sigma = c
+        .required(&key("conductivity"), p.conductivity, "S/m")
+        .and_then(|s| c.positive(&key("conductivity"), s, " S/m"));
+    let force = c.finite_pair(&key("external_force"), p.external_force.unwrap_or([0.0; 2]));
+    let torque = c.finite(&key("external_torque"), p.external_torque.unwrap_or(0.0));
+    let (shape, [a, b], angle, center, sigma, force, torque) =
+        (shape?, semi_axes?, angle?, center?, sigma?, force?, torque?);
+    if !ok {
+        return None;
+    }
+    let (kind, shape): (_, Arc<dyn Shape>) = match shape {
+        RawShape::Circle => (ShapeKind::Circle, Arc::new(Circle::new(a * UM))),
+        RawShape::Ellipse => (ShapeKind::Ellipse, Arc::new(Ellipse::new(a * UM, b * UM))),
+    };
+    let particle = Particle {
+        shape,
+        pose: Pose::new([center[0] * UM, center[1] * UM], angle.to_radians()),
+        conductivity: sigma,
+        external_force: force,
+        external_torque: torque,
+    };
+    let info = ParticleInfo {
+        kind,
+        semi_axes: [a * UM, b * UM],
+    };
+    Some((particle, info))
+}
+
+/// Half extents of the axis-aligned bounding box of a rotated ellipse (or circle).
+fn half_extents(info: &ParticleInfo, angle: f64) -> [f64; 2] {
+    let [a, b] = info.semi_axes;
+    let (s, co) = angle.sin_cos();
+    [(a * co).hypot(b * s), (a * s).hypot(b * co)]
+}
+
+/// Placement in the domain and resolution by the grid.
+fn fits_grid(c: &mut Checker, i: usize, p: &Particle, info: &ParticleInfo, g: &Grid) -> bool {
+    let key = |k: &str| format!("particles[{i}].{k}");
+    let um = |x: f64| x / UM;
+    let [x, y] = p.pose.center;
+    let (w, h) = (g.width, g.height);
+    if !(x > 0.0 && x < w && y > 0.0 && y < h) {
+        c.err(
+            &key("center"),
+            format!(
+                "center [{}, {}] µm is outside the domain [0, {}] x [0, {}] µm",
+                um(x),
+                um(y),
+                um(w),
+                um(h)
+            ),
+        );
+        return false;
+    }
+    let [ex, ey] = half_extents(info, p.pose.angle);
+    let sides = [
+        (x - ex, "x = 0"),
+        (w - (x + ex), "x = width"),
+        (y - ey, "y = 0"),
+        (h - (y + ey), "y = height"),
+    ];
+    let bad: Vec<String> = sides
+        .iter()
+        .filter(|(clearance, _)| *clearance <= 0.0)
+        .map(|(clearance, side)| format!("{side} (by {} µm)", um(-clearance)))
+        .collect();
+    if !bad.is_empty() {
+        c.err(
+            &key("center"),
+            format!(
+                "particle crosses or touches the domain boundary at {}",
+                bad.join(", ")
+            ),
+        );
+        return false;
+    }
+    let cells = p.shape.min_half_width() / g.h;
+    if cells < MIN_CELLS_ACROSS {
+        let size_key = match info.kind {
+            ShapeKind::Circle => "radius",
+            ShapeKind::Ellipse => "semi_axes",
+        };
+        c.err(
+            &key(size_key),
+            format!(
+                "particle too small for the grid: its smallest semi-axis {} µm spans {:.2} cells \
+                 of {} µm; at least {MIN_CELLS_ACROSS} are needed (more cells or a larger particle)",
+                um(p.shape.min_half_width()),
+                cells,
+                um(g.h)
+            ),
+        );
+        return false;
+    }
+    true
+}
+
+type Particles = (Option<Vec<Particle>>, Vec<ParticleInfo>);
+
+fn particles(c: &mut Checker, raw: &[RawParticle], grid: &Option<Grid>) -> Particles {
+    let mut good = Vec::new();
+    let mut all_ok = true;
+    for (i, rp) in raw.iter().enumerate() {
+        match particle(c, i, rp) {
+            Some((p, info)) => {
+                let placed = grid.as_ref().is_none_or(|g| fits_grid(c, i, &p, &info, g));
+                all_ok &= placed;
+                if placed {
+                    good.push((i, p, info));
+                }
+            }
+            None => all_ok = false,
+        }
+    }
+    for (n, (i, pi, ii)) in good.iter().enumerate() {
+        for (j, pj, ij) in &good[n + 1..] {
+            let g = gap(pi, pj);
+            let scale = ii.semi_axes[0]
+                .max(ij.semi_axes[0])
+                .max(ii.semi_axes[1])
+                .max(ij.semi_axes[1]);
+            if g.abs() <= 1e-9 * scale {
+                c.err(
+                    &format!("particles[{j}]"),
+                    format!("touches particles[{i}] (surface gap 0)"),
+                );
+                all_ok = false;
+            } else if g < 0.0 {
+                c.err(
+                    &format!("particles[{j}]"),
+                    format!("overlaps particles[{i}] (penetration {:.4} µm)", -g / UM),
+                );
+                all_ok = false;
+            }
+        }
+    }
+    let info = good.iter().map(|(_, _, info)| *info).collect();
+    let particles = all_ok.then(|| good.into_iter().map(|(_, p, _)| p).collect());
+    (particles, info)
+}
+
+fn time(c: &mut Checker, t: Option<&RawTime>) -> Option<TimeParams> {
+    let empty = RawTime::default();
+    let t = t.unwrap_or(&empty);
+    let end = c.positive_or("time.end", t.end, 5.0, " s");
+    let max_step = c.positive_or("time.max_step", t.max_step, 0.05, " s");
+    let disp = c.positive_or("time.max_displacement", t.max_displacement, 0.25, " cells");
+    let rot = c.positive_or("time.max_rotation", t.max_rotation, 2.0, " degrees");
+    Some(TimeParams {
+        end: end?,
+        max_step: max_step?,
+        max_displacement: disp?,
+        max_rotation: rot?.to_radians(),
+    })
+}
+
+fn output(c: &mut Checker, o: Option<&RawOutput>) -> Option<OutputParams> {
+    let empty = RawOutput::default();
+    let o = o.unwrap_or(&empty);
+    let dir = o.directory.clone().unwrap_or_else(|| "out".to_string());
+    let dir = if dir.trim().is_empty() {
+        c.err("output.directory", "must not be empty");
+        None
+    } else {
+        Some(dir)
+    };
+    let every = c.positive_or("output.every", o.every, 0.1, " s");
+    let checkpoint = match o.checkpoint_every {
+        Some(v) => Some(c.positive("output.checkpoint_every", v, " s")),
+        None => None,
+    };
+    let checkpoint_every = match checkpoint {
+        Some(None) => return None,
+        Some(Some(v)) => Some(v),
+        None => None,
+    };
+    Some(OutputParams {
+        directory: dir?.into(),
+        every: every?,
+        checkpoint_every,
+        fields: o.fields.unwrap_or(true),
+        png: o.png.unwrap_or(true),
+    })
+}
+
+fn repulsion(c: &mut Checker, r: Option<&RawRepulsion>, h: Option<f64>) -> Option<RepulsionParams> {
+    let empty = RawRepulsion::default();
+    let r = r.unwrap_or(&empty);
+    let strength = c
+        .finite("repulsion.strength", r.strength.unwrap_or(1e-6))
+        .and_then(|s| {
+            if s >= 0.0 {
+                Some(s)
+            } else {
+                c.err(
+                    "repulsion.strength",
+                    format!("must not be negative, got {s} N/m"),
+                );
+                None
+            }
+        });
+    let range = match r.range {
+        Some(v) => c.positive("repulsion.range", v, " µm").map(|v| v * UM),
+        // Two grid cells; unknown while the domain is invalid (then no scene is built).
+        None => Some(h.map_or(0.0, |h| 2.0 * h)),
+    };
+    Some(RepulsionParams {
+        strength: strength?,
+        range: range?,
+    })
+}
+
+fn solver(c: &mut Checker, s: Option<&RawSolver>) -> Option<SolverParams> {
+    let empty = RawSolver::default();
+    let s = s.unwrap_or(&empty);
+    let tolerance = |c: &mut Checker, key: &str, v: Option<f64>, default: f64| {
+        let v = c.finite(key, v.unwrap_or(default))?;
+        if v > 0.0 && v < 1.0 {
+            Some(v)
+        } else {
+            c.err(key, format!("must lie strictly between 0 and 1, got {v}"));
+            None
+        }
+    };
+    let et = tolerance(c, "solver.electric_tolerance", s.electric_tolerance, 1e-10);
+    let ft = tolerance(c, "solver.fluid_tolerance", s.fluid_tolerance, 1e-8);
+    let it = match s.max_iterations.unwrap_or(500) {
+        n if n > 0 => Some(n as usize),
+        n => {
+            c.err(
+                "solver.max_iterations",
+                format!("must be positive, got {n}"),
+            );
+            None
+        }
+    };
+    Some(SolverParams {
+        electric_tolerance: et?,
+        fluid_tolerance: ft?,
+        max_iterations: it?,
+    })
+}

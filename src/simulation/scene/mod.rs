@@ -11,6 +11,7 @@
 
 mod error;
 mod gap;
+mod particles;
 pub mod raw;
 mod read;
 mod validate;

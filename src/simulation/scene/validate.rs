@@ -5,34 +5,28 @@
 //! the parts that passed their own checks, so one mistake does not cascade into many.
 
 use super::error::SceneError;
+use super::particles::particles;
 use super::raw::*;
 use super::read::Lines;
-use super::{
-    gap, Limits, OutputParams, ParticleInfo, RepulsionParams, Scene, ShapeKind, SolverParams,
-    TimeParams,
-};
-use crate::geometry::{Circle, Ellipse, Pose, Shape};
+use super::{Limits, OutputParams, RepulsionParams, Scene, SolverParams, TimeParams};
 use crate::grid::Grid;
-use crate::physics::{ElectricParams, FluidModel, FluidParams, NetFlux, Particle};
+use crate::physics::{ElectricParams, FluidModel, FluidParams, NetFlux};
 use decomposition::Partition;
-use std::sync::Arc;
 
 /// µm → m.
-const UM: f64 = 1e-6;
-/// Fewest cells across a particle's smallest semi-axis.
-pub const MIN_CELLS_ACROSS: f64 = 3.0;
+pub(super) const UM: f64 = 1e-6;
 /// Largest cell count per axis (memory, not numerics, is the limit).
 pub const MAX_CELLS: i64 = 1 << 20;
 /// Relative round-off allowed between the x and y cell sizes.
 const SQUARE_TOLERANCE: f64 = 1e-9;
 
-struct Checker<'a> {
+pub(super) struct Checker<'a> {
     lines: &'a Lines,
     errors: &'a mut Vec<SceneError>,
 }
 
 impl Checker<'_> {
-    fn err(&mut self, path: &str, msg: impl Into<String>) {
+    pub(super) fn err(&mut self, path: &str, msg: impl Into<String>) {
         // A key without a line of its own (missing) points at its table.
         let line = self.lines.get(path).or_else(|| {
             let parent = path.rsplit_once('.').map_or("", |(p, _)| p);
@@ -41,14 +35,15 @@ impl Checker<'_> {
         self.errors.push(SceneError::new(path, line, msg));
     }
 
-    fn required<T: Copy>(&mut self, path: &str, v: Option<T>, what: &str) -> Option<T> {
-        if v.is_none() {
+    pub(super) fn required<T: Copy>(&mut self, path: &str, v: Option<T>, what: &str) -> Option<T> {
+        // A key the reader dropped for its type is not also missing.
+        if v.is_none() && !self.errors.iter().any(|e| e.path == path) {
             self.err(path, format!("missing required key ({what})"));
         }
         v
     }
 
-    fn finite(&mut self, path: &str, v: f64) -> Option<f64> {
+    pub(super) fn finite(&mut self, path: &str, v: f64) -> Option<f64> {
         if v.is_finite() {
             Some(v)
         } else {
@@ -58,7 +53,7 @@ impl Checker<'_> {
     }
 
     /// `v > 0` and finite.
-    fn positive(&mut self, path: &str, v: f64, unit: &str) -> Option<f64> {
+    pub(super) fn positive(&mut self, path: &str, v: f64, unit: &str) -> Option<f64> {
         let v = self.finite(path, v)?;
         if v > 0.0 {
             Some(v)
@@ -68,11 +63,17 @@ impl Checker<'_> {
         }
     }
 
-    fn positive_or(&mut self, path: &str, v: Option<f64>, default: f64, unit: &str) -> Option<f64> {
+    pub(super) fn positive_or(
+        &mut self,
+        path: &str,
+        v: Option<f64>,
+        default: f64,
+        unit: &str,
+    ) -> Option<f64> {
         self.positive(path, v.unwrap_or(default), unit)
     }
 
-    fn finite_pair(&mut self, path: &str, v: [f64; 2]) -> Option<[f64; 2]> {
+    pub(super) fn finite_pair(&mut self, path: &str, v: [f64; 2]) -> Option<[f64; 2]> {
         if v.iter().all(|x| x.is_finite()) {
             Some(v)
         } else {
@@ -196,190 +197,6 @@ fn fluid(c: &mut Checker, f: Option<&RawFluid>) -> Option<FluidParams> {
         model,
         net_flux,
     })
-}
-
-/// One particle's own keys; `None` if any is wrong.
-fn particle(c: &mut Checker, i: usize, p: &RawParticle) -> Option<(Particle, ParticleInfo)> {
-    let key = |k: &str| format!("particles[{i}].{k}");
-    let shape = c.required(&key("shape"), p.shape, "\"circle\" or \"ellipse\"");
-    let mut ok = true;
-    let semi_axes = match shape {
-        Some(RawShape::Circle) => {
-            if p.semi_axes.is_some() {
-                c.err(
-                    &key("semi_axes"),
-                    "a circle takes `radius`, not `semi_axes`",
-                );
-                ok = false;
-            }
-            c.required(&key("radius"), p.radius, "circle radius in µm")
-                .and_then(|r| c.positive(&key("radius"), r, " µm"))
-                .map(|r| [r, r])
-        }
-        Some(RawShape::Ellipse) => {
-            if p.radius.is_some() {
-                c.err(&key("radius"), "an ellipse takes `semi_axes`, not `radius`");
-                ok = false;
-            }
-            let s = c.required(&key("semi_axes"), p.semi_axes, "[a, b] in µm");
-            s.and_then(|s| c.finite_pair(&key("semi_axes"), s))
-                .and_then(|[a, b]| {
-                    if a > 0.0 && b > 0.0 {
-                        Some([a, b])
-                    } else {
-                        c.err(
-                            &key("semi_axes"),
-                            format!("degenerate ellipse: both semi-axes must be positive, got [{a}, {b}] µm"),
-                        );
-                        None
-                    }
-                })
-        }
-        None => None,
-    };
-    let angle = c.finite(&key("angle"), p.angle.unwrap_or(0.0));
-    let center = c
-        .required(&key("center"), p.center, "[x, y] in µm")
-        .and_then(|v| c.finite_pair(&key("center"), v));
-    let sigma = c
-        .required(&key("conductivity"), p.conductivity, "S/m")
-        .and_then(|s| c.positive(&key("conductivity"), s, " S/m"));
-    let force = c.finite_pair(&key("external_force"), p.external_force.unwrap_or([0.0; 2]));
-    let torque = c.finite(&key("external_torque"), p.external_torque.unwrap_or(0.0));
-    let (shape, [a, b], angle, center, sigma, force, torque) =
-        (shape?, semi_axes?, angle?, center?, sigma?, force?, torque?);
-    if !ok {
-        return None;
-    }
-    let (kind, shape): (_, Arc<dyn Shape>) = match shape {
-        RawShape::Circle => (ShapeKind::Circle, Arc::new(Circle::new(a * UM))),
-        RawShape::Ellipse => (ShapeKind::Ellipse, Arc::new(Ellipse::new(a * UM, b * UM))),
-    };
-    let particle = Particle {
-        shape,
-        pose: Pose::new([center[0] * UM, center[1] * UM], angle.to_radians()),
-        conductivity: sigma,
-        external_force: force,
-        external_torque: torque,
-    };
-    let info = ParticleInfo {
-        kind,
-        semi_axes: [a * UM, b * UM],
-    };
-    Some((particle, info))
-}
-
-/// Half extents of the axis-aligned bounding box of a rotated ellipse (or circle).
-fn half_extents(info: &ParticleInfo, angle: f64) -> [f64; 2] {
-    let [a, b] = info.semi_axes;
-    let (s, co) = angle.sin_cos();
-    [(a * co).hypot(b * s), (a * s).hypot(b * co)]
-}
-
-/// Placement in the domain and resolution by the grid.
-fn fits_grid(c: &mut Checker, i: usize, p: &Particle, info: &ParticleInfo, g: &Grid) -> bool {
-    let key = |k: &str| format!("particles[{i}].{k}");
-    let um = |x: f64| x / UM;
-    let [x, y] = p.pose.center;
-    let (w, h) = (g.width, g.height);
-    if !(x > 0.0 && x < w && y > 0.0 && y < h) {
-        c.err(
-            &key("center"),
-            format!(
-                "center [{}, {}] µm is outside the domain [0, {}] x [0, {}] µm",
-                um(x),
-                um(y),
-                um(w),
-                um(h)
-            ),
-        );
-        return false;
-    }
-    let [ex, ey] = half_extents(info, p.pose.angle);
-    let sides = [
-        (x - ex, "x = 0"),
-        (w - (x + ex), "x = width"),
-        (y - ey, "y = 0"),
-        (h - (y + ey), "y = height"),
-    ];
-    let bad: Vec<String> = sides
-        .iter()
-        .filter(|(clearance, _)| *clearance <= 0.0)
-        .map(|(clearance, side)| format!("{side} (by {} µm)", um(-clearance)))
-        .collect();
-    if !bad.is_empty() {
-        c.err(
-            &key("center"),
-            format!(
-                "particle crosses or touches the domain boundary at {}",
-                bad.join(", ")
-            ),
-        );
-        return false;
-    }
-    let cells = p.shape.min_half_width() / g.h;
-    if cells < MIN_CELLS_ACROSS {
-        let size_key = match info.kind {
-            ShapeKind::Circle => "radius",
-            ShapeKind::Ellipse => "semi_axes",
-        };
-        c.err(
-            &key(size_key),
-            format!(
-                "particle too small for the grid: its smallest semi-axis {} µm spans {:.2} cells \
-                 of {} µm; at least {MIN_CELLS_ACROSS} are needed (more cells or a larger particle)",
-                um(p.shape.min_half_width()),
-                cells,
-                um(g.h)
-            ),
-        );
-        return false;
-    }
-    true
-}
-
-type Particles = (Option<Vec<Particle>>, Vec<ParticleInfo>);
-
-fn particles(c: &mut Checker, raw: &[RawParticle], grid: &Option<Grid>) -> Particles {
-    let mut good = Vec::new();
-    let mut all_ok = true;
-    for (i, rp) in raw.iter().enumerate() {
-        match particle(c, i, rp) {
-            Some((p, info)) => {
-                let placed = grid.as_ref().is_none_or(|g| fits_grid(c, i, &p, &info, g));
-                all_ok &= placed;
-                if placed {
-                    good.push((i, p, info));
-                }
-            }
-            None => all_ok = false,
-        }
-    }
-    for (n, (i, pi, ii)) in good.iter().enumerate() {
-        for (j, pj, ij) in &good[n + 1..] {
-            let g = gap(pi, pj);
-            let scale = ii.semi_axes[0]
-                .max(ij.semi_axes[0])
-                .max(ii.semi_axes[1])
-                .max(ij.semi_axes[1]);
-            if g.abs() <= 1e-9 * scale {
-                c.err(
-                    &format!("particles[{j}]"),
-                    format!("touches particles[{i}] (surface gap 0)"),
-                );
-                all_ok = false;
-            } else if g < 0.0 {
-                c.err(
-                    &format!("particles[{j}]"),
-                    format!("overlaps particles[{i}] (penetration {:.4} µm)", -g / UM),
-                );
-                all_ok = false;
-            }
-        }
-    }
-    let info = good.iter().map(|(_, _, info)| *info).collect();
-    let particles = all_ok.then(|| good.into_iter().map(|(_, p, _)| p).collect());
-    (particles, info)
 }
 
 fn time(c: &mut Checker, t: Option<&RawTime>) -> Option<TimeParams> {

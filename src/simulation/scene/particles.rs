@@ -1,0 +1,235 @@
+//! Validation of `[[particles]]`: own keys, placement in the domain, grid resolution, overlaps.
+//!
+//! A particle whose shape, size and centre are valid takes part in the placement and overlap
+//! checks even if another of its keys (its conductivity, say) is wrong, so that one file
+//! reports all of its problems; the scene is built only if every check passed.
+
+use super::gap::gap;
+use super::raw::{RawParticle, RawShape};
+use super::validate::{Checker, UM};
+use super::{ParticleInfo, ShapeKind};
+use crate::geometry::{Circle, Ellipse, Pose, Shape};
+use crate::grid::Grid;
+use crate::physics::Particle;
+use std::sync::Arc;
+
+/// Fewest cells across a particle's smallest semi-axis.
+pub const MIN_CELLS_ACROSS: f64 = 3.0;
+
+/// A particle's geometry, if its shape, size and centre are valid, and whether all its keys are.
+type Checked = (Option<(Particle, ParticleInfo)>, bool);
+
+fn key(i: usize, k: &str) -> String {
+    format!("particles[{i}].{k}")
+}
+
+/// Semi-axes in µm from `shape` and `radius` / `semi_axes`, or `None` with the reason reported.
+fn semi_axes(c: &mut Checker, i: usize, shape: RawShape, p: &RawParticle) -> Option<[f64; 2]> {
+    match shape {
+        RawShape::Circle => {
+            let conflict = p.semi_axes.is_some();
+            if conflict {
+                c.err(
+                    &key(i, "semi_axes"),
+                    "a circle takes `radius`, not `semi_axes`",
+                );
+            }
+            let r = c
+                .required(&key(i, "radius"), p.radius, "circle radius in µm")
+                .and_then(|r| c.positive(&key(i, "radius"), r, " µm"));
+            r.filter(|_| !conflict).map(|r| [r, r])
+        }
+        RawShape::Ellipse => {
+            let conflict = p.radius.is_some();
+            if conflict {
+                c.err(
+                    &key(i, "radius"),
+                    "an ellipse takes `semi_axes`, not `radius`",
+                );
+            }
+            let s = c
+                .required(&key(i, "semi_axes"), p.semi_axes, "[a, b] in µm")
+                .and_then(|s| c.finite_pair(&key(i, "semi_axes"), s))?;
+            if !(s[0] > 0.0 && s[1] > 0.0) {
+                c.err(
+                    &key(i, "semi_axes"),
+                    format!(
+                        "degenerate ellipse: both semi-axes must be positive, got [{}, {}] µm",
+                        s[0], s[1]
+                    ),
+                );
+                return None;
+            }
+            (!conflict).then_some(s)
+        }
+    }
+}
+
+fn particle(c: &mut Checker, i: usize, p: &RawParticle, grid: Option<&Grid>) -> Checked {
+    let shape = c.required(&key(i, "shape"), p.shape, "\"circle\" or \"ellipse\"");
+    let axes = shape.and_then(|s| semi_axes(c, i, s, p));
+    let angle = c.finite(&key(i, "angle"), p.angle.unwrap_or(0.0));
+    let center = c
+        .required(&key(i, "center"), p.center, "[x, y] in µm")
+        .and_then(|v| c.finite_pair(&key(i, "center"), v));
+    let sigma = c
+        .required(&key(i, "conductivity"), p.conductivity, "S/m")
+        .and_then(|s| c.positive(&key(i, "conductivity"), s, " S/m"));
+    let force = c.finite_pair(
+        &key(i, "external_force"),
+        p.external_force.unwrap_or([0.0; 2]),
+    );
+    let torque = c.finite(&key(i, "external_torque"), p.external_torque.unwrap_or(0.0));
+    let mut ok = shape.is_some()
+        && axes.is_some()
+        && angle.is_some()
+        && center.is_some()
+        && sigma.is_some()
+        && force.is_some()
+        && torque.is_some();
+    let center = center.map(|[x, y]| [x * UM, y * UM]);
+    if let (Some(g), Some(x)) = (grid, center) {
+        if !inside(c, i, x, g) {
+            return (None, false);
+        }
+    }
+    let (Some(shape), Some([a, b]), Some(angle), Some(center)) = (shape, axes, angle, center)
+    else {
+        return (None, false);
+    };
+    let (kind, body): (_, Arc<dyn Shape>) = match shape {
+        RawShape::Circle => (ShapeKind::Circle, Arc::new(Circle::new(a * UM))),
+        RawShape::Ellipse => (ShapeKind::Ellipse, Arc::new(Ellipse::new(a * UM, b * UM))),
+    };
+    let particle = Particle {
+        shape: body,
+        pose: Pose::new(center, angle.to_radians()),
+        // Placeholders only when `ok` is false, and then no scene is built.
+        conductivity: sigma.unwrap_or(f64::NAN),
+        external_force: force.unwrap_or([0.0; 2]),
+        external_torque: torque.unwrap_or(0.0),
+    };
+    let info = ParticleInfo {
+        kind,
+        semi_axes: [a * UM, b * UM],
+    };
+    if let Some(g) = grid {
+        ok &= fits(c, i, &particle, &info, g);
+    }
+    (Some((particle, info)), ok)
+}
+
+fn inside(c: &mut Checker, i: usize, [x, y]: [f64; 2], g: &Grid) -> bool {
+    let ok = x > 0.0 && x < g.width && y > 0.0 && y < g.height;
+    if !ok {
+        c.err(
+            &key(i, "center"),
+            format!(
+                "center [{}, {}] µm is outside the domain [0, {}] x [0, {}] µm",
+                x / UM,
+                y / UM,
+                g.width / UM,
+                g.height / UM
+            ),
+        );
+    }
+    ok
+}
+
+/// Half extents of the axis-aligned bounding box of a rotated ellipse (or circle).
+fn half_extents(info: &ParticleInfo, angle: f64) -> [f64; 2] {
+    let [a, b] = info.semi_axes;
+    let (s, co) = angle.sin_cos();
+    [(a * co).hypot(b * s), (a * s).hypot(b * co)]
+}
+
+/// Clear of the domain boundary, and resolved by the grid.
+fn fits(c: &mut Checker, i: usize, p: &Particle, info: &ParticleInfo, g: &Grid) -> bool {
+    let [x, y] = p.pose.center;
+    let [ex, ey] = half_extents(info, p.pose.angle);
+    let sides = [
+        (x - ex, "x = 0"),
+        (g.width - (x + ex), "x = width"),
+        (y - ey, "y = 0"),
+        (g.height - (y + ey), "y = height"),
+    ];
+    let crossed: Vec<String> = sides
+        .iter()
+        .filter(|(clearance, _)| *clearance <= 0.0)
+        .map(|(clearance, side)| format!("{side} (by {} µm)", -clearance / UM))
+        .collect();
+    let mut ok = crossed.is_empty();
+    if !ok {
+        c.err(
+            &key(i, "center"),
+            format!(
+                "particle crosses or touches the domain boundary at {}",
+                crossed.join(", ")
+            ),
+        );
+    }
+    let cells = p.shape.min_half_width() / g.h;
+    if cells < MIN_CELLS_ACROSS {
+        let size_key = match info.kind {
+            ShapeKind::Circle => "radius",
+            ShapeKind::Ellipse => "semi_axes",
+        };
+        c.err(
+            &key(i, size_key),
+            format!(
+                "particle too small for the grid: its smallest semi-axis {} µm spans {cells:.2} \
+                 cells of {} µm, fewer than {MIN_CELLS_ACROSS}; use more cells or a larger particle",
+                p.shape.min_half_width() / UM,
+                g.h / UM
+            ),
+        );
+        ok = false;
+    }
+    ok
+}
+
+/// All particles, or `None` if any check failed; with their descriptions.
+pub(super) fn particles(
+    c: &mut Checker,
+    raw: &[RawParticle],
+    grid: &Option<Grid>,
+) -> (Option<Vec<Particle>>, Vec<ParticleInfo>) {
+    let mut placed = Vec::new();
+    let mut all_ok = true;
+    for (i, rp) in raw.iter().enumerate() {
+        let (geometry, ok) = particle(c, i, rp, grid.as_ref());
+        all_ok &= ok;
+        if let Some((p, info)) = geometry {
+            placed.push((i, p, info));
+        }
+    }
+    for (n, (i, pi, ii)) in placed.iter().enumerate() {
+        for (j, pj, ij) in &placed[n + 1..] {
+            let g = gap(pi, pj);
+            let size = ii
+                .semi_axes
+                .iter()
+                .chain(&ij.semi_axes)
+                .fold(0.0, |m: f64, &s| m.max(s));
+            if g.abs() <= 1e-9 * size {
+                c.err(
+                    &format!("particles[{j}]"),
+                    format!("touches particles[{i}] (surface gap 0)"),
+                );
+                all_ok = false;
+            } else if g < 0.0 {
+                c.err(
+                    &format!("particles[{j}]"),
+                    format!(
+                        "overlaps particles[{i}] (boundaries {:.4} µm deep into each other)",
+                        -g / UM
+                    ),
+                );
+                all_ok = false;
+            }
+        }
+    }
+    let info = placed.iter().map(|(_, _, info)| *info).collect();
+    let particles = all_ok.then(|| placed.into_iter().map(|(_, p, _)| p).collect());
+    (particles, info)
+}

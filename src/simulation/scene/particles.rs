@@ -23,62 +23,69 @@ fn key(i: usize, k: &str) -> String {
     format!("particles[{i}].{k}")
 }
 
-/// Semi-axes in µm from `shape` and `radius` / `semi_axes`, or `None` with the reason reported.
-fn semi_axes(c: &mut Checker, i: usize, shape: RawShape, p: &RawParticle) -> Option<[f64; 2]> {
-    match shape {
+/// Semi-axes in µm from `shape` and `radius` / `semi_axes`, or `None` with the reason
+/// reported. Each size key present is checked even when `shape` is missing or conflicts.
+fn semi_axes(
+    c: &mut Checker,
+    i: usize,
+    shape: Option<RawShape>,
+    p: &RawParticle,
+) -> Option<[f64; 2]> {
+    let radius = p
+        .radius
+        .and_then(|r| c.positive(&key(i, "radius"), r, " µm"));
+    let axes = p.semi_axes.as_deref().and_then(|s| {
+        let [a, b] = c.finite_pair(&key(i, "semi_axes"), s)?;
+        if a > 0.0 && b > 0.0 {
+            Some([a, b])
+        } else {
+            c.err(
+                &key(i, "semi_axes"),
+                format!("degenerate ellipse: both semi-axes must be positive, got [{a}, {b}] µm"),
+            );
+            None
+        }
+    });
+    match shape? {
         RawShape::Circle => {
-            let conflict = p.semi_axes.is_some();
-            if conflict {
+            if p.semi_axes.is_some() {
                 c.err(
                     &key(i, "semi_axes"),
                     "a circle takes `radius`, not `semi_axes`",
                 );
+                return None;
             }
-            let r = c
-                .required(&key(i, "radius"), p.radius, "circle radius in µm")
-                .and_then(|r| c.positive(&key(i, "radius"), r, " µm"));
-            r.filter(|_| !conflict).map(|r| [r, r])
+            c.required(&key(i, "radius"), p.radius, "circle radius in µm");
+            radius.map(|r| [r, r])
         }
         RawShape::Ellipse => {
-            let conflict = p.radius.is_some();
-            if conflict {
+            if p.radius.is_some() {
                 c.err(
                     &key(i, "radius"),
                     "an ellipse takes `semi_axes`, not `radius`",
                 );
-            }
-            let s = c
-                .required(&key(i, "semi_axes"), p.semi_axes, "[a, b] in µm")
-                .and_then(|s| c.finite_pair(&key(i, "semi_axes"), s))?;
-            if !(s[0] > 0.0 && s[1] > 0.0) {
-                c.err(
-                    &key(i, "semi_axes"),
-                    format!(
-                        "degenerate ellipse: both semi-axes must be positive, got [{}, {}] µm",
-                        s[0], s[1]
-                    ),
-                );
                 return None;
             }
-            (!conflict).then_some(s)
+            c.required(&key(i, "semi_axes"), p.semi_axes.as_ref(), "[a, b] in µm");
+            axes
         }
     }
 }
 
 fn particle(c: &mut Checker, i: usize, p: &RawParticle, grid: Option<&Grid>) -> Checked {
     let shape = c.required(&key(i, "shape"), p.shape, "\"circle\" or \"ellipse\"");
-    let axes = shape.and_then(|s| semi_axes(c, i, s, p));
+    let axes = semi_axes(c, i, shape, p);
     let angle = c.finite(&key(i, "angle"), p.angle.unwrap_or(0.0));
     let center = c
-        .required(&key(i, "center"), p.center, "[x, y] in µm")
+        .required(&key(i, "center"), p.center.as_deref(), "[x, y] in µm")
         .and_then(|v| c.finite_pair(&key(i, "center"), v));
     let sigma = c
         .required(&key(i, "conductivity"), p.conductivity, "S/m")
         .and_then(|s| c.positive(&key(i, "conductivity"), s, " S/m"));
-    let force = c.finite_pair(
-        &key(i, "external_force"),
-        p.external_force.unwrap_or([0.0; 2]),
-    );
+    let force = match p.external_force.as_deref() {
+        Some(f) => c.finite_pair(&key(i, "external_force"), f),
+        None => Some([0.0; 2]),
+    };
     let torque = c.finite(&key(i, "external_torque"), p.external_torque.unwrap_or(0.0));
     let mut ok = shape.is_some()
         && axes.is_some()

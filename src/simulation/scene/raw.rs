@@ -3,7 +3,8 @@
 //! Every struct rejects unknown keys (`deny_unknown_fields`) and every leaf is an `Option`,
 //! so that serde decides only names and types; whether a key is required, and every range
 //! check, is the business of [`super::validate`], which can then report all problems at once
-//! instead of stopping at the first missing key.
+//! instead of stopping at the first missing key. Pairs are `Vec`s, not arrays, so that a
+//! wrong length is reported in words (serde's `[T; 2]` ignores surplus entries).
 
 use serde::Deserialize;
 
@@ -29,7 +30,7 @@ pub struct RawDomain {
     /// µm.
     pub height: Option<f64>,
     /// Cells in x and y; signed so that a negative count gets a range message, not a type one.
-    pub cells: Option<[i64; 2]>,
+    pub cells: Option<Vec<i64>>,
 }
 
 #[derive(Debug, Default, Deserialize)]
@@ -84,15 +85,15 @@ pub struct RawParticle {
     /// µm, circles only.
     pub radius: Option<f64>,
     /// µm, ellipses only: along the body x axis, then body y.
-    pub semi_axes: Option<[f64; 2]>,
+    pub semi_axes: Option<Vec<f64>>,
     /// Degrees, counter-clockwise from +x.
     pub angle: Option<f64>,
     /// µm.
-    pub center: Option<[f64; 2]>,
+    pub center: Option<Vec<f64>>,
     /// S/m.
     pub conductivity: Option<f64>,
     /// N/m.
-    pub external_force: Option<[f64; 2]>,
+    pub external_force: Option<Vec<f64>>,
     /// N m/m.
     pub external_torque: Option<f64>,
 }

@@ -35,7 +35,7 @@ impl Checker<'_> {
         self.errors.push(SceneError::new(path, line, msg));
     }
 
-    pub(super) fn required<T: Copy>(&mut self, path: &str, v: Option<T>, what: &str) -> Option<T> {
+    pub(super) fn required<T>(&mut self, path: &str, v: Option<T>, what: &str) -> Option<T> {
         // A key the reader dropped for its type is not also missing.
         if v.is_none() && !self.errors.iter().any(|e| e.path == path) {
             self.err(path, format!("missing required key ({what})"));
@@ -73,7 +73,23 @@ impl Checker<'_> {
         self.positive(path, v.unwrap_or(default), unit)
     }
 
-    pub(super) fn finite_pair(&mut self, path: &str, v: [f64; 2]) -> Option<[f64; 2]> {
+    /// Exactly two entries.
+    pub(super) fn two<T: Copy + std::fmt::Debug>(&mut self, path: &str, v: &[T]) -> Option<[T; 2]> {
+        match v {
+            [a, b] => Some([*a, *b]),
+            _ => {
+                self.err(
+                    path,
+                    format!("must have exactly 2 entries, got {}: {v:?}", v.len()),
+                );
+                None
+            }
+        }
+    }
+
+    /// Two finite numbers.
+    pub(super) fn finite_pair(&mut self, path: &str, v: &[f64]) -> Option<[f64; 2]> {
+        let v = self.two(path, v)?;
         if v.iter().all(|x| x.is_finite()) {
             Some(v)
         } else {
@@ -118,26 +134,32 @@ fn domain(c: &mut Checker, d: Option<&RawDomain>, limits: &Limits) -> Option<Gri
     let d = d.unwrap_or(&empty);
     let width = c.positive_or("domain.width", d.width, 150.0, " µm");
     let height = c.positive_or("domain.height", d.height, 150.0, " µm");
-    let cells = c.required("domain.cells", d.cells, "cells in x and y, e.g. [256, 256]");
-    let cells = cells.and_then(|[nx, ny]| {
-        let mut ok = true;
-        for (n, axis) in [(nx, "x"), (ny, "y")] {
-            if n <= 0 {
-                c.err(
-                    "domain.cells",
-                    format!("cells in {axis} must be positive, got {n}"),
-                );
-                ok = false;
-            } else if n > MAX_CELLS {
-                c.err(
-                    "domain.cells",
-                    format!("{n} cells in {axis} is more than the supported {MAX_CELLS}"),
-                );
-                ok = false;
+    let cells = c.required(
+        "domain.cells",
+        d.cells.as_deref(),
+        "cells in x and y, e.g. [256, 256]",
+    );
+    let cells = cells
+        .and_then(|v| c.two("domain.cells", v))
+        .and_then(|[nx, ny]| {
+            let mut ok = true;
+            for (n, axis) in [(nx, "x"), (ny, "y")] {
+                if n <= 0 {
+                    c.err(
+                        "domain.cells",
+                        format!("cells in {axis} must be positive, got {n}"),
+                    );
+                    ok = false;
+                } else if n > MAX_CELLS {
+                    c.err(
+                        "domain.cells",
+                        format!("{n} cells in {axis} is more than the supported {MAX_CELLS}"),
+                    );
+                    ok = false;
+                }
             }
-        }
-        ok.then_some((nx as usize, ny as usize))
-    });
+            ok.then_some((nx as usize, ny as usize))
+        });
     let (width, height, (nx, ny)) = (width?, height?, cells?);
     let (hx, hy) = (width / nx as f64, height / ny as f64);
     if (hx - hy).abs() > SQUARE_TOLERANCE * hx.max(hy) {

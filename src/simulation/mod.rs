@@ -7,6 +7,7 @@
 pub mod checkpoint;
 pub mod coupled;
 pub mod log;
+pub mod output;
 pub mod run;
 pub mod scene;
 pub mod stepper;

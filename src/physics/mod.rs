@@ -1,7 +1,9 @@
 //! Physics: material properties, particles, electrostatics, Maxwell stress, hydrodynamics.
 
+pub mod multipole;
 mod particle;
 mod properties;
+pub mod repulsion;
 
 pub use particle::Particle;
 pub use properties::{ElectricParams, FluidModel, FluidParams, NetFlux, EPSILON_0};

@@ -5,7 +5,6 @@ use decomposition::{Environment, Field, Stagger};
 use depsim::grid::{Grid, SlabGrid};
 use depsim::simulation::output::{
     FieldData, MarkerData, MarkerQuantity, OutputSeries, ParticleRecord, RunInfo, Snapshot,
-    TrajectoryCsv, TRAJECTORY_HEADER,
 };
 use std::process::Command;
 
@@ -82,36 +81,6 @@ fn resumed_series_matches_the_uninterrupted_one() {
         .status()
         .unwrap_or_else(|e| panic!("cannot start h5diff (install hdf5-tools): {e}"));
     assert_eq!(status.code(), Some(0), "rewritten snapshot differs");
-
-    // trajectories.csv: resumed at t = 0.5 and continued, it equals the uninterrupted file.
-    let csv = base.join("trajectories.csv");
-    let state = |t: f64| {
-        [0, 1].map(|k| ParticleRecord {
-            center: [t + k as f64, 1e-5 / 3.0],
-            angle: -t,
-            ..Default::default()
-        })
-    };
-    let mut traj = TrajectoryCsv::create(comm, &csv).unwrap();
-    for t in [0.0, 0.5, 1.0] {
-        traj.append(t, &state(t)).unwrap();
-    }
-    drop(traj);
-    let whole = std::fs::read_to_string(&csv).unwrap();
-    let lines: Vec<&str> = whole.lines().collect();
-    assert_eq!(lines[0], TRAJECTORY_HEADER);
-    assert_eq!(lines.len(), 1 + 3 * 2);
-    // Values round-trip exactly.
-    let row: Vec<f64> = lines[4].split(',').map(|v| v.parse().unwrap()).collect();
-    assert_eq!(row[..5], [0.5, 1.0, 1.5, 1e-5 / 3.0, -0.5]);
-    let mut traj = TrajectoryCsv::resume(comm, &csv, 0.5).unwrap();
-    assert_eq!(
-        std::fs::read_to_string(&csv).unwrap().lines().count(),
-        1 + 2 * 2
-    );
-    traj.append(1.0, &state(1.0)).unwrap();
-    drop(traj);
-    assert_eq!(std::fs::read_to_string(&csv).unwrap(), whole);
 
     // A damaged file in the series is reported by name.
     std::fs::write(dir.join("fields_000001.h5"), b"not hdf5").unwrap();

@@ -7,7 +7,6 @@
 //!   count, except for the group `/run` (rank count, date): compare with
 //!   `h5diff --exclude-path /run`. Files appear atomically (`.tmp`, then rename).
 //! - [`xdmf_document`]: the XDMF 3 file over a series (ParaView: open `fields.xmf`).
-//! - [`TrajectoryCsv`]: `trajectories.csv`, particle states in long format.
 //! - [`plot_field`], [`plot_lines`]: PNG figures (colour map with bar, particle outlines,
 //!   arrows; line plots), drawn by one rank from gathered data.
 //!
@@ -22,7 +21,6 @@ mod markers;
 mod resume;
 mod series;
 mod snapshot;
-mod trajectory;
 mod xdmf;
 
 pub use colormap::{viridis, Colormap};
@@ -37,5 +35,4 @@ pub use snapshot::{
     stagger_name, write_snapshot, FieldData, MarkerData, MarkerQuantity, ParticleRecord, RunInfo,
     Snapshot, SnapshotLayout,
 };
-pub use trajectory::{TrajectoryCsv, TRAJECTORY_HEADER};
 pub use xdmf::{xdmf_document, SeriesEntry};

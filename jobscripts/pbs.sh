@@ -1,7 +1,7 @@
 #!/bin/bash
 # Run one depsim scene on N MPI ranks under PBS Pro / Torque.
 #
-#   qsub -v SCENE=inputs/paper/2c.toml[,OUT=/scratch/me/run2c] jobscripts/pbs.sh
+#   qsub -v SCENE=inputs/paper/2c.toml[,WORK=/scratch/me/run2c] jobscripts/pbs.sh
 #
 # depsim decomposes the grid into slabs of whole columns, one slab per rank: use at most
 # (cells in x) / 4 ranks. Results do not depend on the rank count (bitwise), so pick it for
@@ -40,18 +40,22 @@ export RAYON_NUM_THREADS=1
 NP=$(wc -l < "${PBS_NODEFILE:?not inside a PBS job}")
 
 # --- Output on the parallel file system ------------------------------------------------
-# Every rank writes into the same HDF5 file: the directory must be on a file system all
-# nodes share (Lustre/GPFS scratch), not node-local /tmp.
-OUT=${OUT:-${SCRATCH:-$PWD}/depsim/$(basename "${SCENE%.toml}")-${PBS_JOBID:-local}}
-mkdir -p "$OUT"
-# Lustre: stripe the directory before files appear in it (files inherit the striping).
-if command -v lfs >/dev/null 2>&1; then
-    lfs setstripe --stripe-count 4 --stripe-size 4M "$OUT" || true
-fi
-
+# Every rank writes into the same HDF5 file: output must go to a file system all nodes share
+# (Lustre/GPFS scratch), not node-local /tmp. The scene's `[output] directory` is taken
+# relative to the working directory, so the job runs in a directory on scratch.
+WORK=${WORK:-${SCRATCH:-$PWD}/depsim/$(basename "${SCENE%.toml}")-${PBS_JOBID:-local}}
+SCENE=$(realpath "$SCENE")
 DEPSIM=${DEPSIM:-$PWD/target/release/depsim}
+mkdir -p "$WORK"
+# Lustre: stripe the directory before output appears in it (files and subdirectories
+# inherit the striping).
+if command -v lfs >/dev/null 2>&1; then
+    lfs setstripe --stripe-count 4 --stripe-size 4M "$WORK" || true
+fi
+cd "$WORK"
 
+# To continue from the newest checkpoint: qsub -v SCENE=...,RESTART=path/to/output/dir
 mpirun -n "$NP" --hostfile "$PBS_NODEFILE" --bind-to core \
-    "$DEPSIM" run "$SCENE" --output "$OUT"
+    "$DEPSIM" run "$SCENE" ${RESTART:+--restart "$RESTART"}
 
-echo "output in $OUT (open $OUT/fields.xmf in ParaView)"
+echo "output under $WORK (open OUTPUT_DIR/fields.xmf in ParaView)"

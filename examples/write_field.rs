@@ -3,7 +3,7 @@
 //! not depend on it (`tests/output_hdf5.rs` compares 1, 2 and 3 ranks with `h5diff`).
 //!
 //! ```text
-//! mpirun -n 2 target/release/examples/write_field OUT_DIR [--cells NX NY] [--png]
+//! mpirun -n 2 target/release/examples/write_field OUT_DIR [--cells NX NY] [--png] [--one-field]
 //! ```
 //!
 //! The fields are `f(x, y) = sin(2πx/W) cos(πy/H) + x/W` times `1 + step` sampled at each
@@ -48,6 +48,8 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
         ny = args.get(k + 2).ok_or("--cells needs NX NY")?.parse()?;
     }
     let png = args.iter().any(|a| a == "--png");
+    // Only the cell field (for timing one field).
+    let one = args.iter().any(|a| a == "--one-field");
     let h = 150e-6 / nx as f64;
     let grid = Grid::new(150e-6, h * ny as f64, nx, ny);
     let slabs = SlabGrid::new(grid.clone(), comm, 2)?;
@@ -113,6 +115,7 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
             FieldData::new("u_periodic", "m/s", &u_periodic),
             FieldData::new("v", "m/s", &v),
         ];
+        let fields = if one { &fields[..1] } else { &fields[..] };
         let markers = MarkerData {
             ids: &ids,
             positions: &pos,
@@ -134,7 +137,7 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
         let snap = Snapshot {
             time: 0.1 * step as f64,
             step,
-            fields: &fields,
+            fields,
             particles: &particles,
             markers: Some(&markers),
         };
@@ -144,8 +147,9 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
         let seconds = comm.max(start.elapsed().as_secs_f64());
         if comm.is_root() {
             println!(
-                "wrote {} ({nx} x {ny} cells, 4 fields, {} ranks) in {seconds:.4} s",
+                "wrote {} ({nx} x {ny} cells, {} fields, {} ranks) in {seconds:.4} s",
                 path.display(),
+                fields.len(),
                 comm.size()
             );
         }

@@ -54,6 +54,9 @@ if command -v lfs >/dev/null 2>&1; then
 fi
 cd "$WORK"
 
+# HDF5 raw data goes through MPI-IO collective buffering by default (right for Lustre/GPFS);
+# on a single node with a local disk, independent writes are faster:
+# export DEPSIM_HDF5_TRANSFER=independent
 # To continue from the newest checkpoint: qsub -v SCENE=...,RESTART=path/to/output/dir
 mpirun -n "$NP" --hostfile "$PBS_NODEFILE" --bind-to core \
     "$DEPSIM" run "$SCENE" ${RESTART:+--restart "$RESTART"}

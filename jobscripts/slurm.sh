@@ -54,6 +54,9 @@ if command -v lfs >/dev/null 2>&1; then
     lfs setstripe --stripe-count 4 --stripe-size 4M "$WORK" || true
 fi
 cd "$WORK"
+# HDF5 raw data goes through MPI-IO collective buffering by default (right for Lustre/GPFS);
+# on a single node with a local disk, independent writes are faster:
+# export DEPSIM_HDF5_TRANSFER=independent
 # ROMIO (MPI-IO inside OpenMPI/MPICH) collective buffering is on by default for collective
 # writes; with many ranks per node, one aggregator per node is usually best:
 # export ROMIO_HINTS=$PWD/romio_hints    # file with e.g. "cb_nodes 4"

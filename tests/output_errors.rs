@@ -85,6 +85,13 @@ fn bad_requests_fail_clearly_and_atomically() {
     .unwrap_err());
     assert!(e.contains("creating") && e.contains("x.h5.tmp"), "{e}");
 
+    // A misspelt transfer mode.
+    std::env::set_var("DEPSIM_HDF5_TRANSFER", "colective");
+    let e = msg(write_snapshot(comm, &path, &grid, &run, &snapshot(&fields, 0.0)).unwrap_err());
+    std::env::remove_var("DEPSIM_HDF5_TRANSFER");
+    assert!(e.contains("DEPSIM_HDF5_TRANSFER") && e.contains("colective"), "{e}");
+    assert!(!path.exists());
+
     // Output times must increase.
     let mut series = OutputSeries::new(comm, &base.join("series"), &grid, run.clone()).unwrap();
     series.write_step(comm, &snapshot(&fields, 1.0)).unwrap();

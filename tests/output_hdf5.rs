@@ -25,13 +25,14 @@ fn example() -> PathBuf {
     path
 }
 
-fn run_ranks(p: usize, dir: &Path) {
+fn run_ranks(p: usize, dir: &Path, transfer: &str) {
     let status = Command::new("mpirun")
         .args(["--oversubscribe", "-n", &p.to_string()])
         .arg(example())
         .arg(dir)
         .env("OMPI_ALLOW_RUN_AS_ROOT", "1")
         .env("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1")
+        .env("DEPSIM_HDF5_TRANSFER", transfer)
         .status()
         .unwrap_or_else(|e| panic!("cannot start mpirun (install OpenMPI): {e}"));
     assert!(
@@ -133,13 +134,16 @@ fn check_contents(path: &Path, ranks: u64, step: u64) {
 fn files_from_1_2_3_ranks_are_identical_and_hold_the_analytic_fields() {
     let base = std::env::temp_dir().join(format!("depsim_output_hdf5_{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&base);
-    let dirs: Vec<PathBuf> = (1..=3).map(|p| base.join(format!("ranks{p}"))).collect();
+    let mut dirs: Vec<PathBuf> = (1..=3).map(|p| base.join(format!("ranks{p}"))).collect();
     for (p, dir) in (1..=3).zip(&dirs) {
-        run_ranks(p, dir);
+        run_ranks(p, dir, "collective");
     }
+    // Independent transfers write the same bytes.
+    dirs.push(base.join("ranks2_independent"));
+    run_ranks(2, &dirs[3], "independent");
     for name in ["fields_000000.h5", "fields_000001.h5"] {
         let one = dirs[0].join(name);
-        for (p, dir) in (2..=3).zip(&dirs[1..]) {
+        for (p, dir) in [2, 3, 2].into_iter().zip(&dirs[1..]) {
             let other = dir.join(name);
             assert_eq!(
                 h5diff(&["--exclude-path", "/run"], &one, &other),
@@ -152,7 +156,7 @@ fn files_from_1_2_3_ranks_are_identical_and_hold_the_analytic_fields() {
             assert_eq!(h5diff(&[], &one, &other), 1, "{name}: /run should differ");
         }
     }
-    for (p, dir) in (1..=3u64).zip(&dirs) {
+    for (p, dir) in [1, 2, 3, 2u64].into_iter().zip(&dirs) {
         for step in 0..2 {
             check_contents(&dir.join(format!("fields_{step:06}.h5")), p, step);
         }

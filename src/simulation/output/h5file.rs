@@ -3,7 +3,7 @@
 //! Parallel HDF5's calling rules (HDF5 "Collective Calling Requirements"): every call that
 //! changes metadata — creating a group, dataset or attribute, writing an attribute, closing the
 //! file — is made by all ranks with identical arguments. Raw data is written with a collective
-//! transfer property list; each rank selects the part it writes (a hyperslab, or nothing).
+//! transfer property list (or independent ones, see [`TRANSFER_VARIABLE`]); each rank selects the part it writes (a hyperslab, or nothing).
 //! Replicated data (identical on every rank) is written by rank 0 alone inside the collective
 //! call, so no two ranks write the same bytes.
 //!
@@ -32,6 +32,7 @@ use std::path::{Path, PathBuf};
 /// An HDF5 file open on every rank of `comm` (MPI-IO driver), under a temporary name.
 pub struct ParallelFile<'c> {
     comm: &'c Comm,
+    collective: bool,
     file: Option<hdf5::File>,
     tmp: PathBuf,
     path: PathBuf,
@@ -47,6 +48,7 @@ pub fn temporary_path(path: &Path) -> PathBuf {
 impl<'c> ParallelFile<'c> {
     /// Collectively creates `path.tmp` (truncating a stale one) on all ranks of `comm`.
     pub fn create(comm: &'c Comm, path: &Path) -> Result<Self, OutputError> {
+        let collective = transfer_mode(comm)?;
         let tmp = temporary_path(path);
         let file = hdf5::File::with_options()
             .with_fapl(|p| p.mpio(comm.raw().as_raw(), None))
@@ -56,6 +58,7 @@ impl<'c> ParallelFile<'c> {
         agree(comm, &file, || format!("creating {}", tmp.display()))?;
         Ok(Self {
             comm,
+            collective,
             file: Some(file?),
             tmp,
             path: path.to_path_buf(),
@@ -151,10 +154,12 @@ impl<'c> ParallelFile<'c> {
             }
             let dxpl = H5Pcreate(*H5P_CLS_DATASET_XFER);
             if dxpl >= 0 {
-                rc = rc.min(H5Pset_dxpl_mpio(
-                    dxpl,
-                    H5FD_mpio_xfer_t::H5FD_MPIO_COLLECTIVE,
-                ));
+                let mode = if self.collective {
+                    H5FD_mpio_xfer_t::H5FD_MPIO_COLLECTIVE
+                } else {
+                    H5FD_mpio_xfer_t::H5FD_MPIO_INDEPENDENT
+                };
+                rc = rc.min(H5Pset_dxpl_mpio(dxpl, mode));
             }
             // Every rank must enter H5Dwrite, or the others wait forever: write even after
             // a local failure above, with nothing selected.
@@ -238,6 +243,26 @@ impl Drop for ParallelFile<'_> {
                 let _ = std::fs::remove_file(&self.tmp);
             }
         }
+    }
+}
+
+/// Name of the environment variable choosing the raw-data transfer mode.
+pub const TRANSFER_VARIABLE: &str = "DEPSIM_HDF5_TRANSFER";
+
+/// Raw-data transfer: `collective` (default; MPI-IO two-phase I/O turns each rank's strided
+/// column block into large contiguous writes, which parallel file systems need) or
+/// `independent` (each rank writes its own strips; faster on a local disk). Rank 0's
+/// setting holds for all ranks, so they cannot disagree.
+fn transfer_mode(comm: &Comm) -> Result<bool, OutputError> {
+    let local = std::env::var(TRANSFER_VARIABLE).unwrap_or_default();
+    let mode = comm.broadcast_bytes(0, local.as_bytes());
+    match mode.as_slice() {
+        b"" | b"collective" => Ok(true),
+        b"independent" => Ok(false),
+        other => Err(OutputError::invalid(format!(
+            "{TRANSFER_VARIABLE} must be \"collective\" or \"independent\", not {:?}",
+            String::from_utf8_lossy(other)
+        ))),
     }
 }
 

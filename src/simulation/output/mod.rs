@@ -26,7 +26,7 @@ mod xdmf;
 pub use colormap::{viridis, Colormap};
 pub use error::OutputError;
 pub use figure::{plot_field, Arrow, FieldPlot, Outline, PlotArea};
-pub use h5file::{temporary_path, Attributes, ParallelFile};
+pub use h5file::{temporary_path, Attributes, ParallelFile, TRANSFER_VARIABLE};
 pub use lineplot::{plot_lines, LinePlot, Series};
 pub use markers::GatheredMarkers;
 pub use resume::read_layout;

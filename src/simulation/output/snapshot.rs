@@ -28,6 +28,7 @@
 use super::error::OutputError;
 use super::h5file::{agree, Attributes, ParallelFile};
 use crate::grid::Grid;
+use crate::simulation::stepper::{BodyState, Evaluation};
 use decomposition::{Comm, Field, Stagger};
 use std::path::Path;
 
@@ -71,6 +72,29 @@ pub struct ParticleRecord {
     pub angular_velocity: f64,
     pub force: [f64; 2],
     pub torque: f64,
+}
+
+impl ParticleRecord {
+    /// The record of a particle's state and its evaluation (what the run loop holds).
+    pub fn new(state: &BodyState, eval: &Evaluation) -> Self {
+        Self {
+            center: state.center,
+            angle: state.angle,
+            velocity: eval.velocity,
+            angular_velocity: eval.angular_velocity,
+            force: eval.force,
+            torque: eval.torque,
+        }
+    }
+
+    /// Records of all particles, in scene order.
+    pub fn all(states: &[BodyState], evals: &[Evaluation]) -> Vec<Self> {
+        states
+            .iter()
+            .zip(evals)
+            .map(|(s, e)| Self::new(s, e))
+            .collect()
+    }
 }
 
 /// A per-marker quantity of `components` values per marker, in the order of the ids.

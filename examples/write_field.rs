@@ -14,7 +14,7 @@ use depsim::geometry::{Circle, Ellipse, Pose, Shape};
 use depsim::grid::{Grid, SlabGrid};
 use depsim::physics::Particle;
 use depsim::simulation::output::{
-    plot_field, plot_lines, Arrow, FieldData, FieldPlot, LinePlot, MarkerData, MarkerQuantity,
+    plot_cell_field, plot_lines, Arrow, FieldData, FieldPlot, LinePlot, MarkerData, MarkerQuantity,
     Outline, OutputSeries, ParticleRecord, RunInfo, Series, Snapshot,
 };
 use std::f64::consts::PI;
@@ -154,19 +154,21 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
             );
         }
         if png && step == 0 {
-            let global = cell.gather_global(comm);
-            if comm.is_root() {
-                draw_pictures(&dir, &global, &grid)?;
-            }
+            draw_pictures(comm, &dir, &grid, &cell, &pos, &traction)?;
         }
     }
     Ok(())
 }
 
+/// The cell field with particle outlines and arrows at this rank's markers (gathered and
+/// drawn by rank 0: the PNG must not depend on the rank count), and a line plot.
 fn draw_pictures(
+    comm: &decomposition::Comm,
     dir: &std::path::Path,
-    values: &[f64],
     grid: &Grid,
+    cell: &Field,
+    pos: &[f64],
+    traction: &[f64],
 ) -> Result<(), Box<dyn std::error::Error>> {
     let (w, h) = (grid.width, grid.height);
     let particle = |shape: Arc<dyn Shape>, center: [f64; 2], angle: f64| Particle {
@@ -188,22 +190,25 @@ fn draw_pictures(
             PI / 6.0,
         )),
     ];
-    // Arrows along the outward normal of the first circle, length ∝ 1 + cos t.
-    let arrows: Vec<Arrow> = (0..24)
-        .map(|k| {
-            let t = 2.0 * PI * k as f64 / 24.0;
-            Arrow {
-                at: [0.4 * w + 20e-6 * t.cos(), 0.5 * h + 20e-6 * t.sin()],
-                vector: [(1.0 + t.cos()) * t.cos(), (1.0 + t.cos()) * t.sin()],
-            }
+    // Marker arrows along the outward normal n = (cos t, sin t), length ∝ 1 + cos t.
+    let arrows: Vec<Arrow> = pos
+        .chunks_exact(2)
+        .zip(traction.chunks_exact(2))
+        .map(|(p, n)| Arrow {
+            at: [p[0], p[1]],
+            vector: [(1.0 + n[0]) * n[0], (1.0 + n[0]) * n[1]],
         })
         .collect();
-    let mut plot = FieldPlot::cells(values, grid.nx, grid.ny, w, h);
-    plot.title = "f(x, y) = sin(2πx/W) cos(πy/H) + x/W";
-    plot.label = "f (V)";
-    plot.outlines = &outlines;
-    plot.arrows = &arrows;
-    plot_field(&dir.join("cell_f.png"), &plot)?;
+    let style = FieldPlot {
+        title: "f(x, y) = sin(2πx/W) cos(πy/H) + x/W",
+        label: "f (V)",
+        outlines: &outlines,
+        ..FieldPlot::default()
+    };
+    plot_cell_field(comm, &dir.join("cell_f.png"), grid, cell, &arrows, &style)?;
+    if !comm.is_root() {
+        return Ok(());
+    }
 
     let angle: Vec<(f64, f64)> = (0..200)
         .map(|k| {

@@ -89,7 +89,10 @@ fn bad_requests_fail_clearly_and_atomically() {
     std::env::set_var("DEPSIM_HDF5_TRANSFER", "colective");
     let e = msg(write_snapshot(comm, &path, &grid, &run, &snapshot(&fields, 0.0)).unwrap_err());
     std::env::remove_var("DEPSIM_HDF5_TRANSFER");
-    assert!(e.contains("DEPSIM_HDF5_TRANSFER") && e.contains("colective"), "{e}");
+    assert!(
+        e.contains("DEPSIM_HDF5_TRANSFER") && e.contains("colective"),
+        "{e}"
+    );
     assert!(!path.exists());
 
     // Output times must increase.

@@ -1,5 +1,6 @@
 //! Parallel HDF5 output: the `write_field` example run on 1, 2 and 3 ranks writes files that
-//! `h5diff` finds identical (all but `/run`), holding the analytic fields it sampled.
+//! `h5diff` finds identical (all but `/run`), holding the analytic fields it sampled, and
+//! draws the same PNG files.
 
 use hdf5::types::VarLenUnicode;
 use std::f64::consts::PI;
@@ -25,14 +26,20 @@ fn example() -> PathBuf {
     path
 }
 
-fn run_ranks(p: usize, dir: &Path, transfer: &str) {
-    let status = Command::new("mpirun")
-        .args(["--oversubscribe", "-n", &p.to_string()])
+/// Runs the example on `p` ranks; `transfer`: the DEPSIM_HDF5_TRANSFER value, `None` unset.
+fn run_ranks(p: usize, dir: &Path, transfer: Option<&str>) {
+    let mut cmd = Command::new("mpirun");
+    cmd.args(["--oversubscribe", "-n", &p.to_string()])
         .arg(example())
         .arg(dir)
+        .arg("--png");
+    match transfer {
+        Some(t) => cmd.env("DEPSIM_HDF5_TRANSFER", t),
+        None => cmd.env_remove("DEPSIM_HDF5_TRANSFER"),
+    };
+    let status = cmd
         .env("OMPI_ALLOW_RUN_AS_ROOT", "1")
         .env("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1")
-        .env("DEPSIM_HDF5_TRANSFER", transfer)
         .status()
         .unwrap_or_else(|e| panic!("cannot start mpirun (install OpenMPI): {e}"));
     assert!(
@@ -136,11 +143,11 @@ fn files_from_1_2_3_ranks_are_identical_and_hold_the_analytic_fields() {
     let _ = std::fs::remove_dir_all(&base);
     let mut dirs: Vec<PathBuf> = (1..=3).map(|p| base.join(format!("ranks{p}"))).collect();
     for (p, dir) in (1..=3).zip(&dirs) {
-        run_ranks(p, dir, "collective");
+        run_ranks(p, dir, None);
     }
     // Independent transfers write the same bytes.
     dirs.push(base.join("ranks2_independent"));
-    run_ranks(2, &dirs[3], "independent");
+    run_ranks(2, &dirs[3], Some("independent"));
     for name in ["fields_000000.h5", "fields_000001.h5"] {
         let one = dirs[0].join(name);
         for (p, dir) in [2, 3, 2].into_iter().zip(&dirs[1..]) {
@@ -154,6 +161,17 @@ fn files_from_1_2_3_ranks_are_identical_and_hold_the_analytic_fields() {
             );
             // The comparison is not vacuous: /run records the rank count and differs.
             assert_eq!(h5diff(&[], &one, &other), 1, "{name}: /run should differ");
+        }
+    }
+    // Pictures are drawn by rank 0 from gathered data: the same PNG bytes for any rank count.
+    for png in ["cell_f.png", "angle.png"] {
+        let one = std::fs::read(dirs[0].join(png)).unwrap();
+        for dir in &dirs[1..] {
+            assert!(
+                one == std::fs::read(dir.join(png)).unwrap(),
+                "{png} differs in {}",
+                dir.display()
+            );
         }
     }
     for (p, dir) in [1, 2, 3, 2u64].into_iter().zip(&dirs) {

@@ -68,7 +68,7 @@ pub struct FieldPlot<'a> {
     pub label: &'a str,
     pub outlines: &'a [Outline],
     pub arrows: &'a [Arrow],
-    /// Drawn length of the longest arrow, metres (default 6% of the width).
+    /// Drawn length of the longest arrow, metres (`0`: 6% of the width shown).
     pub arrow_length: f64,
     /// Colour range; `None`: the data's min and max.
     pub range: Option<(f64, f64)>,
@@ -76,6 +76,13 @@ pub struct FieldPlot<'a> {
     pub view: Option<[f64; 4]>,
     /// Height of the map in pixels (the width follows the domain's aspect ratio).
     pub map_height: u32,
+}
+
+impl Default for FieldPlot<'_> {
+    /// No data yet: a style to fill in (see [`super::plot_cell_field`]).
+    fn default() -> Self {
+        Self::cells(&[], 0, 0, 0.0, 0.0)
+    }
 }
 
 impl<'a> FieldPlot<'a> {
@@ -90,7 +97,7 @@ impl<'a> FieldPlot<'a> {
             label: "",
             outlines: &[],
             arrows: &[],
-            arrow_length: 0.06 * width,
+            arrow_length: 0.0,
             range: None,
             view: None,
             map_height: 640,
@@ -322,8 +329,13 @@ fn draw_arrows(
     if vmax == 0.0 {
         return Ok(());
     }
-    let scale = plot.arrow_length * 1e6 / vmax;
     let view_width = plot.view.map_or(plot.width, |v| v[1] - v[0]);
+    let length = if plot.arrow_length > 0.0 {
+        plot.arrow_length
+    } else {
+        0.06 * view_width
+    };
+    let scale = length * 1e6 / vmax;
     let colour = RGBColor(230, 30, 40);
     for a in plot.arrows {
         let (x0, y0) = (a.at[0] * 1e6, a.at[1] * 1e6);

@@ -255,8 +255,8 @@ pub const TRANSFER_VARIABLE: &str = "DEPSIM_HDF5_TRANSFER";
 /// setting holds for all ranks, so they cannot disagree.
 fn transfer_mode(comm: &Comm) -> Result<bool, OutputError> {
     let local = std::env::var(TRANSFER_VARIABLE).unwrap_or_default();
-    let mode = comm.broadcast_bytes(0, local.as_bytes());
-    match mode.as_slice() {
+    let mode = broadcast_text(comm, &local);
+    match mode.as_bytes() {
         b"" | b"collective" => Ok(true),
         b"independent" => Ok(false),
         other => Err(OutputError::invalid(format!(
@@ -264,6 +264,14 @@ fn transfer_mode(comm: &Comm) -> Result<bool, OutputError> {
             String::from_utf8_lossy(other)
         ))),
     }
+}
+
+/// Rank 0's `text` on every rank. The text is sent behind a one-byte tag: a broadcast of
+/// zero bytes is refused by some MPI implementations.
+pub(crate) fn broadcast_text(comm: &Comm, text: &str) -> String {
+    let tagged = format!("#{text}");
+    let got = comm.broadcast_bytes(0, tagged.as_bytes());
+    String::from_utf8_lossy(&got[1..]).into_owned()
 }
 
 /// Makes every rank see a failure on any rank: returns `OtherRank` on the ranks that

@@ -6,7 +6,7 @@
 //! all of them and rank 0 writes.
 
 use super::error::OutputError;
-use super::h5file::{Attributes, ParallelFile};
+use super::h5file::{broadcast_text, Attributes, ParallelFile};
 use super::snapshot::{agree_local, MarkerData};
 use decomposition::Comm;
 
@@ -57,8 +57,7 @@ pub fn gather(comm: &Comm, m: &MarkerData) -> Result<GatheredMarkers, OutputErro
         .iter()
         .map(|q| format!("{}:{}:{};", q.name, q.unit, q.components))
         .collect();
-    let root_names = comm.broadcast_bytes(0, names.as_bytes());
-    let same = root_names == names.as_bytes();
+    let same = broadcast_text(comm, &names) == names;
     agree_local(
         comm,
         if same {

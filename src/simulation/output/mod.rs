@@ -8,7 +8,8 @@
 //!   `h5diff --exclude-path /run`. Files appear atomically (`.tmp`, then rename).
 //! - [`xdmf_document`]: the XDMF 3 file over a series (ParaView: open `fields.xmf`).
 //! - [`plot_field`], [`plot_lines`]: PNG figures (colour map with bar, particle outlines,
-//!   arrows; line plots), drawn by one rank from gathered data.
+//!   arrows; line plots) from global data; [`plot_cell_field`] gathers a distributed cell
+//!   field and per-rank arrows and draws on rank 0.
 //!
 //! File layout, units and comparisons are documented in `docs/output.md`.
 
@@ -18,6 +19,7 @@ mod figure;
 mod h5file;
 mod lineplot;
 mod markers;
+mod picture;
 mod resume;
 mod series;
 mod snapshot;
@@ -29,6 +31,7 @@ pub use figure::{plot_field, Arrow, FieldPlot, Outline, PlotArea};
 pub use h5file::{temporary_path, Attributes, ParallelFile, TRANSFER_VARIABLE};
 pub use lineplot::{plot_lines, LinePlot, Series};
 pub use markers::GatheredMarkers;
+pub use picture::{gather_arrows, plot_cell_field};
 pub use resume::read_layout;
 pub use series::{snapshot_name, write_atomic, OutputSeries, XDMF_NAME};
 pub use snapshot::{

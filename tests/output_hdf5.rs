@@ -1,6 +1,9 @@
 //! Parallel HDF5 output: the `write_field` example run on 1, 2 and 3 ranks writes files that
 //! `h5diff` finds identical (all but `/run`), holding the analytic fields it sampled, and
 //! draws the same PNG files.
+//!
+//! `cargo test --release` builds the examples first; when selecting this test alone, build
+//! them first: `cargo build --release --examples && cargo test --release --test output_hdf5`.
 
 use hdf5::types::VarLenUnicode;
 use std::f64::consts::PI;
@@ -20,7 +23,8 @@ fn example() -> PathBuf {
     let path = profile_dir.join("examples").join("write_field");
     assert!(
         path.exists(),
-        "{} is missing: run the tests with `cargo test --release`, which builds examples",
+        "{} is missing: run `cargo test --release` (it builds the examples) or \
+         `cargo build --release --examples` first",
         path.display()
     );
     path

@@ -179,7 +179,17 @@ impl Reader<'_> {
                 Ok(_) => {
                     good.insert(k.clone(), val.clone());
                 }
-                Err(e) => self.err(&kpath, kline, e.message().to_string()),
+                Err(e) => {
+                    let msg = match e.message() {
+                        // toml's wording for a non-string where an enum (a keyword) goes.
+                        "wanted string or table" => format!(
+                            "invalid type: {}, expected a string (one of the keywords)",
+                            val.get_ref().type_str()
+                        ),
+                        m => m.to_string(),
+                    };
+                    self.err(&kpath, kline, msg)
+                }
             }
         }
         deserialize::<T>(good, v.span()).unwrap_or_else(|e| {

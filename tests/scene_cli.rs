@@ -1,0 +1,174 @@
+//! The `depsim` binary: `check` lists every problem and exits 2; subcommands whose physics is
+//! not yet built validate their scene first and then exit 3 without writing anything; under
+//! `mpirun` only rank 0 speaks.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+const BIN: &str = env!("CARGO_BIN_EXE_depsim");
+
+fn depsim(args: &[&str], dir: &Path) -> Output {
+    Command::new(BIN)
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .unwrap()
+}
+
+fn text(b: &[u8]) -> String {
+    String::from_utf8_lossy(b).into_owned()
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("depsim-scene-cli-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn input(rel: &str) -> String {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("inputs")
+        .join(rel)
+        .display()
+        .to_string()
+}
+
+/// Five independent problems, one per section, and an output directory that must not appear.
+const BAD: &str = r#"
+[domain]
+cells = [256, 128]
+
+[fluid]
+viscosity = 0.0
+colour = "blue"
+
+[[particles]]
+shape = "ellipse"
+semi_axes = [9.0, 0.0]
+center = [75.0, 75.0]
+conductivity = 1e-5
+
+[time]
+end = -5.0
+
+[output]
+directory = "must-not-exist"
+"#;
+
+#[test]
+fn check_lists_every_problem_and_writes_nothing() {
+    let dir = scratch("bad");
+    std::fs::write(dir.join("bad.toml"), BAD).unwrap();
+    for cmd in ["check", "forces", "velocities", "run"] {
+        let out = depsim(&[cmd, "bad.toml"], &dir);
+        assert_eq!(out.status.code(), Some(2), "{cmd}");
+        assert!(out.stdout.is_empty(), "{cmd}");
+        let err = text(&out.stderr);
+        for (path, words) in [
+            ("domain.cells", "square"),
+            ("fluid.viscosity", "must be positive"),
+            ("fluid.colour", "unknown key"),
+            ("particles[0].semi_axes", "degenerate ellipse"),
+            ("time.end", "must be positive"),
+        ] {
+            let line = err
+                .lines()
+                .find(|l| l.contains(path))
+                .unwrap_or_else(|| panic!("{cmd}: no line for {path}:\n{err}"));
+            assert!(
+                line.starts_with("error: ") && line.contains(words),
+                "{line}"
+            );
+        }
+        assert!(err.contains("5 problems found"), "{cmd}:\n{err}");
+        assert!(!dir.join("must-not-exist").exists());
+    }
+}
+
+#[test]
+fn check_accepts_a_valid_scene() {
+    let dir = scratch("ok");
+    let out = depsim(&["check", &input("paper/3c.toml")], &dir);
+    assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
+    let so = text(&out.stdout);
+    assert!(so.starts_with("ok: ") && so.contains("2 particles"), "{so}");
+    assert!(so.contains("256 x 256 cells"), "{so}");
+    let out = depsim(&["check", "--ranks", "65", &input("paper/3c.toml")], &dir);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(text(&out.stderr).contains("65 ranks"));
+}
+
+#[test]
+fn unavailable_computations_say_so_and_exit_3() {
+    let dir = scratch("na");
+    let scene = input("paper/2c.toml");
+    for args in [
+        vec!["run"],
+        vec!["run", &scene],
+        vec!["forces", &scene, "--json"],
+        vec!["velocities", &scene],
+        vec!["bench"],
+        vec!["bench", "electric"],
+    ] {
+        let out = depsim(&args, &dir);
+        assert_eq!(out.status.code(), Some(3), "{args:?}");
+        assert!(out.stdout.is_empty(), "{args:?}: no results on stdout");
+        assert!(text(&out.stderr).contains("not yet available"), "{args:?}");
+        assert_eq!(
+            std::fs::read_dir(&dir).unwrap().count(),
+            0,
+            "{args:?} wrote"
+        );
+    }
+}
+
+#[test]
+fn bad_arguments_exit_2() {
+    let dir = scratch("args");
+    for args in [
+        vec!["frobnicate"],
+        vec!["check"],
+        vec!["forces", "a.toml", "--jsn"],
+        vec!["check", "missing.toml"],
+        vec!["run", "--restart", "no-such-dir"],
+    ] {
+        let out = depsim(&args, &dir);
+        assert_eq!(
+            out.status.code(),
+            Some(2),
+            "{args:?}: {}",
+            text(&out.stderr)
+        );
+        assert!(text(&out.stderr).contains("error"), "{args:?}");
+    }
+    let out = depsim(&["--help"], &dir);
+    assert_eq!(out.status.code(), Some(0));
+    for cmd in ["run", "check", "forces", "velocities", "bench"] {
+        assert!(text(&out.stdout).contains(cmd));
+    }
+}
+
+#[test]
+fn only_rank_0_speaks_under_mpirun() {
+    let dir = scratch("mpi");
+    std::fs::write(dir.join("bad.toml"), BAD).unwrap();
+    let mpirun = |args: &[&str]| {
+        Command::new("mpirun")
+            .args(["--oversubscribe", "-n", "3", BIN])
+            .args(args)
+            .env("OMPI_ALLOW_RUN_AS_ROOT", "1")
+            .env("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1")
+            .current_dir(&dir)
+            .output()
+            .expect("mpirun")
+    };
+    let out = mpirun(&["check", &input("paper/9e.toml")]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let so = text(&out.stdout);
+    assert_eq!(so.matches("ok: ").count(), 1, "{so}");
+    assert!(so.contains("valid for 3 ranks"), "{so}");
+    let out = mpirun(&["check", "bad.toml"]);
+    assert!(!out.status.success());
+    assert_eq!(text(&out.stderr).matches("fluid.colour").count(), 1);
+}

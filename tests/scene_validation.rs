@@ -534,7 +534,7 @@ fn design_example_parses_exactly() {
     assert!(close(s.info[1].semi_axes[0], 9.0 * um) && close(s.info[1].semi_axes[1], 4.5 * um));
     assert!(
         close(q.shape.point(0.0)[0], 9.0 * um)
-            && close(q.shape.point(1.5707963267948966)[1], 4.5 * um)
+            && close(q.shape.point(std::f64::consts::FRAC_PI_2)[1], 4.5 * um)
     );
     assert_eq!(q.pose.angle, 0.0);
     assert!(close(q.pose.center[0], 82.78 * um) && close(q.pose.center[1], 82.78 * um));

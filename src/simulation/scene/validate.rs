@@ -247,13 +247,9 @@ fn output(c: &mut Checker, o: Option<&RawOutput>) -> Option<OutputParams> {
         Some(dir)
     };
     let every = c.positive_or("output.every", o.every, 0.1, " s");
-    let checkpoint = match o.checkpoint_every {
-        Some(v) => Some(c.positive("output.checkpoint_every", v, " s")),
-        None => None,
-    };
-    let checkpoint_every = match checkpoint {
-        Some(None) => return None,
-        Some(Some(v)) => Some(v),
+    // Absent: no checkpoints; present: must be valid.
+    let checkpoint_every = match o.checkpoint_every {
+        Some(v) => Some(c.positive("output.checkpoint_every", v, " s")?),
         None => None,
     };
     Some(OutputParams {

@@ -282,7 +282,7 @@ pub fn run(
         scene.source.clone()
     };
     log.info(format_args!(
-        "scene {from}: {} particles, {} x {} cells",
+        "scene: {from}, {} particles, {} x {} cells",
         scene.particles.len(),
         scene.grid.nx,
         scene.grid.ny

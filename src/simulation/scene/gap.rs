@@ -118,4 +118,54 @@ mod tests {
         assert!(gap(&a, &c) < -1.0);
         assert!(gap(&c, &a) < -1.0);
     }
+
+    #[test]
+    fn matches_brute_force_on_random_ellipse_pairs() {
+        // Brute force: all pairs of 1500 + 1500 boundary samples, an upper bound on the true
+        // gap that is within (sample spacing)²·curvature of it. 2π·9/1500 ≈ 0.04, so the
+        // refined gap must lie in [brute − 1e-3, brute] (units of µm here).
+        let mut seed = 0x2545_f491_4f6c_dd1d_u64;
+        let mut rnd = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let n = 1500;
+        let sample = |p: &Particle| -> Vec<Vec2> {
+            (0..n)
+                .map(|k| p.pose.to_world(p.shape.point(k as f64 * TAU / n as f64)))
+                .collect()
+        };
+        let mut checked = 0;
+        while checked < 12 {
+            let make = |c: Vec2, u: [f64; 3]| {
+                let a = 3.0 + 6.0 * u[0];
+                let b = a * (0.3 + 0.7 * u[1]);
+                particle(Arc::new(Ellipse::new(a, b)), c, TAU * u[2])
+            };
+            let p = make([0.0, 0.0], [rnd(), rnd(), rnd()]);
+            let (r, t) = (8.0 + 14.0 * rnd(), TAU * rnd());
+            let q = make([r * t.cos(), r * t.sin()], [rnd(), rnd(), rnd()]);
+            let (sp, sq) = (sample(&p), sample(&q));
+            let brute = sp
+                .iter()
+                .flat_map(|x| sq.iter().map(move |y| (x[0] - y[0]).hypot(x[1] - y[1])))
+                .fold(f64::INFINITY, f64::min);
+            let g = gap(&p, &q);
+            if g > 0.05 {
+                assert!(
+                    g <= brute + 1e-12 && g >= brute - 1e-3,
+                    "gap {g}, brute {brute}"
+                );
+                checked += 1;
+            } else {
+                // Overlapping: some sample of one lies inside the other.
+                assert!(
+                    sp.iter().any(|&x| q.level_set(x) < 1e-9)
+                        || sq.iter().any(|&x| p.level_set(x) < 1e-9)
+                );
+            }
+        }
+    }
 }

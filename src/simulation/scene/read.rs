@@ -119,10 +119,7 @@ impl Reader<'_> {
                 "repulsion" => raw.repulsion = Some(self.read_struct(v, key)),
                 "solver" => raw.solver = Some(self.read_struct(v, key)),
                 "particles" => raw.particles = Some(self.read_particles(v)),
-                _ => {
-                    debug_assert!(!known.contains(&key), "section `{key}` not read");
-                    self.err(key, line, unknown(known));
-                }
+                _ => self.err(key, line, unknown(known)),
             }
         }
         raw
@@ -243,4 +240,25 @@ pub fn field_names<T: for<'de> Deserialize<'de>>() -> &'static [&'static str] {
     let mut fields: &'static [&'static str] = &[];
     let _ = T::deserialize(Probe(&mut fields));
     fields
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_section_of_the_schema_is_read() {
+        // A section added to `RawScene` without a reader arm would be called unknown.
+        for name in field_names::<RawScene>() {
+            let text = if *name == "particles" {
+                "[[particles]]\n".to_string()
+            } else {
+                format!("[{name}]\n")
+            };
+            let mut errors = Vec::new();
+            read(&text, &mut errors).unwrap();
+            assert!(errors.is_empty(), "{name}: {errors:?}");
+        }
+        assert_eq!(field_names::<RawScene>().len(), 8);
+    }
 }

@@ -11,3 +11,4 @@ pub mod geometry;
 pub mod grid;
 pub mod physics;
 pub mod simulation;
+pub mod solvers;

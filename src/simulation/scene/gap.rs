@@ -62,6 +62,33 @@ fn one_sided(a: &Particle, b: &Particle) -> f64 {
     f_best.min(f1).min(f2)
 }
 
+/// A lower bound on [`gap`] from the bounding discs: `|c_a − c_b| − R_a − R_b`.
+pub fn gap_lower_bound(a: &Particle, b: &Particle) -> f64 {
+    let (ca, cb) = (a.pose.center, b.pose.center);
+    (ca[0] - cb[0]).hypot(ca[1] - cb[1]) - a.shape.bounding_radius() - b.shape.bounding_radius()
+}
+
+/// Smallest [`gap`] over all pairs (`None` with fewer than two particles). Pairs are visited
+/// by increasing [`gap_lower_bound`] and the search stops once the bound exceeds the best gap,
+/// so only near pairs cost a gap computation.
+pub fn min_gap(particles: &[Particle]) -> Option<f64> {
+    let n = particles.len();
+    let mut pairs: Vec<(f64, usize, usize)> = (0..n)
+        .flat_map(|i| (i + 1..n).map(move |j| (i, j)))
+        .map(|(i, j)| (gap_lower_bound(&particles[i], &particles[j]), i, j))
+        .collect();
+    pairs.sort_by(|x, y| x.0.total_cmp(&y.0));
+    let mut best: Option<f64> = None;
+    for (bound, i, j) in pairs {
+        if best.is_some_and(|b| bound > b) {
+            break;
+        }
+        let g = gap(&particles[i], &particles[j]);
+        best = Some(best.map_or(g, |b| b.min(g)));
+    }
+    best
+}
+
 /// Surface-to-surface gap, metres: positive apart, zero touching, negative overlapping (then
 /// minus the deepest penetration of one boundary into the other).
 pub fn gap(a: &Particle, b: &Particle) -> f64 {
@@ -167,5 +194,27 @@ mod tests {
                 );
             }
         }
+    }
+
+    #[test]
+    fn min_gap_prunes_without_missing_the_closest_pair() {
+        // A row of ellipses whose bounding discs mislead: the pair with the smallest
+        // bound-disc gap is not the pair with the smallest true gap.
+        let ps: Vec<Particle> = [
+            (0.0, 0.0, 0.0),
+            (20.0, 0.0, 0.0),
+            (20.0, 10.0, 0.0),
+            (45.0, 0.0, 1.0),
+        ]
+        .iter()
+        .map(|&(x, y, a)| particle(Arc::new(Ellipse::new(9.0, 4.5)), [x, y], a))
+        .collect();
+        let all = (0..ps.len())
+            .flat_map(|i| (i + 1..ps.len()).map(move |j| (i, j)))
+            .map(|(i, j)| gap(&ps[i], &ps[j]))
+            .fold(f64::INFINITY, f64::min);
+        assert_eq!(min_gap(&ps), Some(all));
+        assert!((all - 1.0).abs() < 1e-12, "{all}");
+        assert_eq!(min_gap(&ps[..1]), None);
     }
 }

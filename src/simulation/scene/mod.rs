@@ -17,7 +17,7 @@ mod read;
 mod validate;
 
 pub use error::{SceneError, SceneErrors};
-pub use gap::gap;
+pub use gap::{gap, gap_lower_bound, min_gap};
 
 use crate::grid::Grid;
 use crate::physics::{ElectricParams, FluidParams, Particle};
@@ -191,11 +191,7 @@ impl Scene {
 
     /// Smallest surface gap between any two particles, metres (`None` with fewer than two).
     pub fn min_gap(&self) -> Option<f64> {
-        let p = &self.particles;
-        (0..p.len())
-            .flat_map(|i| (i + 1..p.len()).map(move |j| (i, j)))
-            .map(|(i, j)| gap(&p[i], &p[j]))
-            .reduce(f64::min)
+        gap::min_gap(&self.particles)
     }
 }
 

@@ -4,7 +4,7 @@
 //! checks even if another of its keys (its conductivity, say) is wrong, so that one file
 //! reports all of its problems; the scene is built only if every check passed.
 
-use super::gap::gap;
+use super::gap::{gap, gap_lower_bound};
 use super::raw::{RawParticle, RawShape};
 use super::validate::{Checker, UM};
 use super::{ParticleInfo, ShapeKind};
@@ -212,12 +212,16 @@ pub(super) fn particles(
     }
     for (n, (i, pi, ii)) in placed.iter().enumerate() {
         for (j, pj, ij) in &placed[n + 1..] {
-            let g = gap(pi, pj);
+            // Bounding discs apart: no contact possible, skip the costly gap.
             let size = ii
                 .semi_axes
                 .iter()
                 .chain(&ij.semi_axes)
                 .fold(0.0, |m: f64, &s| m.max(s));
+            if gap_lower_bound(pi, pj) > 1e-9 * size {
+                continue;
+            }
+            let g = gap(pi, pj);
             if g.abs() <= 1e-9 * size {
                 c.err(
                     &format!("particles[{j}]"),

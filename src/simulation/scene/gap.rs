@@ -198,13 +198,13 @@ mod tests {
 
     #[test]
     fn min_gap_prunes_without_missing_the_closest_pair() {
-        // A row of ellipses whose bounding discs mislead: the pair with the smallest
-        // bound-disc gap is not the pair with the smallest true gap.
+        // The stacked pair has the smallest bounding-disc bound (−6) but a gap of 3; the
+        // tip-to-tip pair has bound and gap 1. Pruning must not stop at the first pair.
         let ps: Vec<Particle> = [
             (0.0, 0.0, 0.0),
-            (20.0, 0.0, 0.0),
-            (20.0, 10.0, 0.0),
-            (45.0, 0.0, 1.0),
+            (0.0, 12.0, 0.0),
+            (19.0, 0.0, 0.0),
+            (50.0, 0.0, 1.0),
         ]
         .iter()
         .map(|&(x, y, a)| particle(Arc::new(Ellipse::new(9.0, 4.5)), [x, y], a))

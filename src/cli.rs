@@ -17,6 +17,7 @@ use crate::simulation::scene::{Limits, Scene, SceneError, SceneErrors, DEFAULT_S
 use clap::{Parser, Subcommand};
 use decomposition::Environment;
 use std::ffi::OsString;
+use std::io::Write;
 use std::path::{Path, PathBuf};
 
 pub const EXIT_OK: u8 = 0;
@@ -253,7 +254,9 @@ pub fn check(scene: &Scene, limits: &Limits, env: &Environment) -> Result<(), Fa
             format!(", closest surface gap {:.4} µm", d * 1e6)
         });
         let n = scene.particles.len();
-        println!(
+        // A closed stdout (`| head -0`) is not worth a panic.
+        let _ = writeln!(
+            std::io::stdout(),
             "ok: {}: {} x {} µm, {} x {} cells of {:.4} µm, {n} particle{}{gap}; valid for {} rank{}",
             scene.source,
             g.width * 1e6,

@@ -1,13 +1,17 @@
 //! Closest approach of two placed shapes: the gap between them and the closest points.
 //!
-//! Circles in closed form; otherwise `n` samples of A's boundary are each projected onto B
-//! with [`closest_parameter`] (signed by B's level set), and the best sample is refined by a
-//! golden-section search in A's parameter. For convex smooth shapes the result is accurate to
+//! Circles in closed form; otherwise the smaller of the two one-sided values
+//! `min_{x ∈ ∂A} d_B(x)` and `min_{x ∈ ∂B} d_A(x)`, `d_B` the distance to ∂B from
+//! [`closest_parameter`] signed by B's level set: each minimum on a dense sampling of the
+//! curve parameter, refined by golden-section search around the best sample. For convex smooth shapes the result is accurate to
 //! ~1e-10 of their size; a negative gap means the shapes overlap (its size is then a
 //! penetration estimate, not a distance).
 
 use super::{closest_parameter, Pose, Shape, Vec2};
 use std::f64::consts::TAU;
+
+/// Boundary samples of the one-sided search before refinement.
+const SAMPLES: usize = 720;
 
 /// Closest approach of A and B: `gap`, the closest points, and the unit direction from A to B.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -40,12 +44,30 @@ pub fn contact(a: &dyn Shape, pa: &Pose, b: &dyn Shape, pb: &Pose) -> Contact {
             direction: u,
         };
     }
+    // Both sides are needed: if B lies inside A, every point of ∂A is outside B but every
+    // point of ∂B is inside A.
+    let ab = one_sided(a, pa, b, pb);
+    let ba = one_sided(b, pb, a, pa);
+    if ab.gap <= ba.gap {
+        ab
+    } else {
+        Contact {
+            gap: ba.gap,
+            on_a: ba.on_b,
+            on_b: ba.on_a,
+            direction: [-ba.direction[0], -ba.direction[1]],
+        }
+    }
+}
+
+/// `min over ∂A of the signed distance to ∂B`, with the points where it is attained.
+fn one_sided(a: &dyn Shape, pa: &Pose, b: &dyn Shape, pb: &Pose) -> Contact {
     let eval = |t: f64| {
         let p = pa.to_world(a.point(t));
         let (d, q) = signed_distance(b, pb, p);
         (d, p, q)
     };
-    let n = 256;
+    let n = SAMPLES;
     let dt = TAU / n as f64;
     let (mut best_t, mut best) = (0.0, f64::INFINITY);
     for k in 0..n {
@@ -64,19 +86,22 @@ pub fn contact(a: &dyn Shape, pa: &Pose, b: &dyn Shape, pb: &Pose) -> Contact {
     for _ in 0..60 {
         if f1 < f2 {
             hi = x2;
-            x2 = x1;
-            f2 = f1;
+            (x2, f2) = (x1, f1);
             x1 = hi - r * (hi - lo);
             f1 = eval(x1).0;
         } else {
             lo = x1;
-            x1 = x2;
-            f1 = f2;
+            (x1, f1) = (x2, f2);
             x2 = lo + r * (hi - lo);
             f2 = eval(x2).0;
         }
     }
-    let (gap, on_a, on_b) = eval(0.5 * (lo + hi));
+    let t = if best < f1.min(f2) {
+        best_t
+    } else {
+        0.5 * (lo + hi)
+    };
+    let (gap, on_a, on_b) = eval(t);
     let d = [on_b[0] - on_a[0], on_b[1] - on_a[1]];
     let len = d[0].hypot(d[1]);
     let direction = if len > 1e-14 * a.bounding_radius() {

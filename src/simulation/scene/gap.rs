@@ -1,66 +1,10 @@
 //! The surface gap between two placed shapes, for the overlap check.
 //!
-//! Two discs: exactly `|c_a − c_b| − r_a − r_b`. Otherwise the gap is the smaller of the two
-//! one-sided values `min_{x ∈ ∂A} d_B(x)` and `min_{x ∈ ∂B} d_A(x)`, where `d_B` is the distance
-//! to ∂B (from [`closest_parameter`]) signed by B's level set (negative inside B). Both sides
-//! are needed: if B lies inside A, every point of ∂A is outside B but every point of ∂B is
-//! inside A. Each minimum is found on a dense sampling of the curve parameter and then refined
-//! by golden-section search around the best sample, so smooth minima are found to round-off.
+//! The gap itself is [`crate::geometry::contact`] (closed form for discs, two-sided sampled
+//! projection otherwise); this module adds the pruned search over all pairs.
 
-use crate::geometry::{closest_parameter, Vec2};
+use crate::geometry::contact;
 use crate::physics::Particle;
-use std::f64::consts::TAU;
-
-const SAMPLES: usize = 720;
-
-fn is_disc(p: &Particle) -> bool {
-    p.shape.is_rotation_invariant() && p.shape.bounding_radius() == p.shape.min_half_width()
-}
-
-/// Signed distance from world point `x` to the boundary of `p` (negative inside).
-fn signed_distance(p: &Particle, x: Vec2) -> f64 {
-    let q = p.pose.to_body(x);
-    let t = closest_parameter(p.shape.as_ref(), q);
-    let y = p.shape.point(t);
-    let d = (q[0] - y[0]).hypot(q[1] - y[1]);
-    if p.shape.level_set(q) < 0.0 {
-        -d
-    } else {
-        d
-    }
-}
-
-/// `min_t d_B(X_A(t))`.
-fn one_sided(a: &Particle, b: &Particle) -> f64 {
-    let f = |t: f64| signed_distance(b, a.pose.to_world(a.shape.point(t)));
-    let dt = TAU / SAMPLES as f64;
-    let (mut k_best, mut f_best) = (0, f64::INFINITY);
-    for k in 0..SAMPLES {
-        let v = f(k as f64 * dt);
-        if v < f_best {
-            (k_best, f_best) = (k, v);
-        }
-    }
-    // Golden-section search on the bracket around the best sample.
-    let g = 0.5 * (5f64.sqrt() - 1.0);
-    let (mut lo, mut hi) = ((k_best as f64 - 1.0) * dt, (k_best as f64 + 1.0) * dt);
-    let (mut x1, mut x2) = (hi - g * (hi - lo), lo + g * (hi - lo));
-    let (mut f1, mut f2) = (f(x1), f(x2));
-    for _ in 0..60 {
-        if f1 < f2 {
-            hi = x2;
-            (x2, f2) = (x1, f1);
-            x1 = hi - g * (hi - lo);
-            f1 = f(x1);
-        } else {
-            lo = x1;
-            (x1, f1) = (x2, f2);
-            x2 = lo + g * (hi - lo);
-            f2 = f(x2);
-        }
-    }
-    f_best.min(f1).min(f2)
-}
 
 /// A lower bound on [`gap`] from the bounding discs: `|c_a − c_b| − R_a − R_b`.
 pub fn gap_lower_bound(a: &Particle, b: &Particle) -> f64 {
@@ -92,18 +36,14 @@ pub fn min_gap(particles: &[Particle]) -> Option<f64> {
 /// Surface-to-surface gap, metres: positive apart, zero touching, negative overlapping (then
 /// minus the deepest penetration of one boundary into the other).
 pub fn gap(a: &Particle, b: &Particle) -> f64 {
-    let (ca, cb) = (a.pose.center, b.pose.center);
-    let dist = (ca[0] - cb[0]).hypot(ca[1] - cb[1]);
-    if is_disc(a) && is_disc(b) {
-        return dist - a.shape.bounding_radius() - b.shape.bounding_radius();
-    }
-    one_sided(a, b).min(one_sided(b, a))
+    contact(a.shape.as_ref(), &a.pose, b.shape.as_ref(), &b.pose).gap
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::geometry::{Circle, Ellipse, Pose, Shape};
+    use crate::geometry::{Circle, Ellipse, Pose, Shape, Vec2};
+    use std::f64::consts::TAU;
     use std::sync::Arc;
 
     fn particle(shape: Arc<dyn Shape>, c: Vec2, angle: f64) -> Particle {

@@ -10,8 +10,9 @@ use std::f64::consts::PI;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-const NX: usize = 48;
-const NY: usize = 32;
+// Odd sizes: slabs are uneven on 2 and 3 ranks (24 + 23, 16 + 16 + 15 columns).
+const NX: usize = 47;
+const NY: usize = 31;
 
 /// The example binary, built by `cargo test` next to this test's own directory.
 fn example() -> PathBuf {
@@ -36,7 +37,7 @@ fn run_ranks(p: usize, dir: &Path, transfer: Option<&str>) {
     cmd.args(["--oversubscribe", "-n", &p.to_string()])
         .arg(example())
         .arg(dir)
-        .arg("--png");
+        .args(["--cells", &NX.to_string(), &NY.to_string(), "--png"]);
     match transfer {
         Some(t) => cmd.env("DEPSIM_HDF5_TRANSFER", t),
         None => cmd.env_remove("DEPSIM_HDF5_TRANSFER"),

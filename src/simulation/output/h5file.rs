@@ -179,7 +179,11 @@ impl<'c> ParallelFile<'c> {
             if dxpl >= 0 {
                 H5Pclose(dxpl);
             }
-            rc.min(wrc).min(mid.min(dxpl) as i32)
+            if mid < 0 || dxpl < 0 {
+                -1
+            } else {
+                rc.min(wrc)
+            }
         });
         let local = if status < 0 {
             Err(OutputError::Hdf5Call { context: what() })

@@ -4,8 +4,8 @@
 use decomposition::{Environment, Field, Stagger};
 use depsim::grid::{Grid, SlabGrid};
 use depsim::simulation::output::{
-    plot_field, write_snapshot, FieldData, FieldPlot, MarkerData, OutputError, OutputSeries,
-    RunInfo, Snapshot,
+    plot_field, write_snapshot, FieldData, FieldPlot, MarkerData, MarkerQuantity, OutputError,
+    OutputSeries, RunInfo, Snapshot,
 };
 
 fn snapshot<'a>(fields: &'a [FieldData<'a>], time: f64) -> Snapshot<'a> {
@@ -64,6 +64,21 @@ fn bad_requests_fail_clearly_and_atomically() {
     snap.markers = Some(&markers);
     let e = msg(write_snapshot(comm, &path, &grid, &run, &snap).unwrap_err());
     assert!(e.contains("2 markers need 4 position values"), "{e}");
+
+    // A marker quantity whose name would not survive as a dataset or XML attribute name.
+    let markers = MarkerData {
+        ids: &[0],
+        positions: &[1e-6, 1e-6],
+        quantities: vec![MarkerQuantity {
+            name: "t<x>",
+            unit: "Pa",
+            components: 1,
+            values: &[0.0],
+        }],
+    };
+    snap.markers = Some(&markers);
+    let e = msg(write_snapshot(comm, &path, &grid, &run, &snap).unwrap_err());
+    assert!(e.contains("marker quantity name \"t<x>\""), "{e}");
 
     // A directory that cannot be created (a file is in the way).
     let blocker = base.join("blocker");

@@ -7,7 +7,7 @@
 
 use super::error::OutputError;
 use super::h5file::{broadcast_text, Attributes, ParallelFile};
-use super::snapshot::{agree_local, MarkerData};
+use super::snapshot::{agree_local, check_name, MarkerData};
 use decomposition::Comm;
 
 /// All markers, sorted by id: ids, positions (2 per marker), `(name, unit, k, values)`.
@@ -28,6 +28,7 @@ fn check_local(m: &MarkerData) -> Result<(), OutputError> {
         )));
     }
     for (k, q) in m.quantities.iter().enumerate() {
+        check_name("marker quantity", q.name)?;
         if q.components == 0 || q.values.len() != q.components * n {
             return Err(OutputError::invalid(format!(
                 "marker quantity {} needs {} x {n} values, got {}",

@@ -147,7 +147,7 @@ pub fn stagger_name(s: Stagger) -> &'static str {
     }
 }
 
-fn check_name(kind: &str, name: &str) -> Result<(), OutputError> {
+pub(crate) fn check_name(kind: &str, name: &str) -> Result<(), OutputError> {
     let ok = !name.is_empty()
         && name
             .chars()

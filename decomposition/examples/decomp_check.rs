@@ -202,6 +202,18 @@ fn main() {
         }
     }
 
+    // Broadcasts, the empty one included (some MPI builds refuse zero-length messages).
+    for text in [&b""[..], &b"scene text"[..]] {
+        let mine = if comm.is_root() {
+            text.to_vec()
+        } else {
+            b"other".to_vec()
+        };
+        if comm.broadcast_bytes(0, &mine) != text {
+            failures.push(format!("broadcast of {} bytes", text.len()));
+        }
+    }
+
     let failed = comm.any(!failures.is_empty());
     for f in &failures {
         println!("FAIL rank {}: {f}", comm.rank());

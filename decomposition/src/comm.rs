@@ -201,7 +201,10 @@ impl Comm {
         } else {
             vec![0u8; n as usize]
         };
-        proc.broadcast_into(&mut buf[..]);
+        // A zero-length broadcast is an MPI_ERR_ARG on some MPI builds (OpenMPI 4.1).
+        if n > 0 {
+            proc.broadcast_into(&mut buf[..]);
+        }
         buf
     }
 }

@@ -270,12 +270,9 @@ fn transfer_mode(comm: &Comm) -> Result<bool, OutputError> {
     }
 }
 
-/// Rank 0's `text` on every rank. The text is sent behind a one-byte tag: a broadcast of
-/// zero bytes is refused by some MPI implementations.
+/// Rank 0's `text` on every rank.
 pub(crate) fn broadcast_text(comm: &Comm, text: &str) -> String {
-    let tagged = format!("#{text}");
-    let got = comm.broadcast_bytes(0, tagged.as_bytes());
-    String::from_utf8_lossy(&got[1..]).into_owned()
+    String::from_utf8_lossy(&comm.broadcast_bytes(0, text.as_bytes())).into_owned()
 }
 
 /// Makes every rank see a failure on any rank: returns `OtherRank` on the ranks that

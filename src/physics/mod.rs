@@ -1,5 +1,7 @@
 //! Physics: material properties, particles, electrostatics, Maxwell stress, hydrodynamics.
 
+pub mod electrostatics;
+pub mod mst;
 mod particle;
 mod properties;
 

@@ -1,0 +1,3 @@
+//! Discrete operators: stencils, immersed-interface corrections, delta kernels.
+
+pub mod iim;

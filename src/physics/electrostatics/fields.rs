@@ -1,0 +1,77 @@
+//! E = −grad φ on cell centres by central differences, made consistent across interfaces:
+//! a neighbour on the other side of a crossing enters as the extension of the cell's own
+//! side, `u_Q − s J(Q − X*)` (as in [`crate::operators::iim::correction`]), so E is second
+//! order on both sides. Boundary faces use the ghost value of their condition.
+
+use super::{ElectricSolver, PotentialSolution};
+use crate::operators::iim::JumpData;
+use crate::physics::ElectricParams;
+use decomposition::{Comm, Field};
+use std::collections::HashMap;
+
+/// `(E_x, E_y, |E|)`, halo filled.
+pub fn electric_field(
+    comm: &Comm,
+    solver: &ElectricSolver,
+    electric: &ElectricParams,
+    sol: &PotentialSolution,
+) -> (Field, Field, Field) {
+    let g = &solver.slab.grid;
+    let h = g.h;
+    let u = &sol.potential;
+    let geo = &sol.geometry;
+    let (qs, dq) = geo.per_particle(&sol.q);
+    let mut fix: HashMap<(isize, isize, isize, isize), f64> = HashMap::new();
+    for c in &geo.crossings.list {
+        let (qv, qt) = geo.controls[c.particle].interpolate(c.t, &qs[c.particle], &dq[c.particle]);
+        let jd = JumpData {
+            x: [0.0; 2],
+            normal: c.normal,
+            tangent: c.tangent,
+            curvature: c.curvature,
+            q: qv,
+            dq_ds: qt / c.speed,
+        };
+        let dir = if c.d[0].abs() > c.d[1].abs() {
+            (c.d[0].signum() as isize, 0)
+        } else {
+            (0, c.d[1].signum() as isize)
+        };
+        fix.insert((c.cell.0, c.cell.1, dir.0, dir.1), c.sign * jd.jump(c.d));
+    }
+    let exact_y = solver.opts.exact_boundary.is_some();
+    let (nx, ny) = (g.nx as isize, g.ny as isize);
+    let mut ex = Field::zeros(solver.layout.clone());
+    let mut ey = Field::zeros(solver.layout.clone());
+    let mut em = Field::zeros(solver.layout.clone());
+    for i in u.owned_x() {
+        let i = i as isize;
+        for j in 0..ny {
+            let p = g.cell_center(i, j);
+            let nb = |di: isize, dj: isize| -> f64 {
+                let (a, b) = (i + di, j + dj);
+                if a < 0 || a >= nx {
+                    let xf = if a < 0 { 0.0 } else { g.width };
+                    return 2.0 * solver.boundary_value(electric, [xf, p[1]]) - u[(i, j)];
+                }
+                if b < 0 || b >= ny {
+                    if exact_y {
+                        let yf = if b < 0 { 0.0 } else { g.height };
+                        return 2.0 * solver.boundary_value(electric, [p[0], yf]) - u[(i, j)];
+                    }
+                    return u[(i, j)];
+                }
+                u[(a, b)] - fix.get(&(i, j, di, dj)).copied().unwrap_or(0.0)
+            };
+            let gx = (nb(1, 0) - nb(-1, 0)) / (2.0 * h);
+            let gy = (nb(0, 1) - nb(0, -1)) / (2.0 * h);
+            ex[(i, j)] = -gx;
+            ey[(i, j)] = -gy;
+            em[(i, j)] = gx.hypot(gy);
+        }
+    }
+    for f in [&mut ex, &mut ey, &mut em] {
+        f.fill_halo(comm);
+    }
+    (ex, ey, em)
+}

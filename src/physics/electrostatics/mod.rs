@@ -1,0 +1,215 @@
+//! Electrostatics of the particle suspension: `div(σ grad φ) = 0`, σ piecewise constant,
+//! `[φ] = 0` and `[σ ∂φ/∂n] = 0` on each particle boundary, `φ = φ_L` at x = 0, `φ = φ_R`
+//! at x = W, `∂φ/∂y = 0` at y = 0, H; `E = −grad φ`; DEP force and torque from the Maxwell
+//! stress ([`crate::physics::mst`]).
+//!
+//! Method: the augmented immersed interface method ([`crate::operators::iim`], [`schur`]):
+//! GMRES over the jump `q = [∂φ/∂n]` at control points, each iteration one
+//! constant-coefficient Poisson solve by multigrid-preconditioned FGMRES
+//! ([`crate::solvers::multigrid`]). [`ElectricSolver`] keeps the multigrid hierarchy, the
+//! electrode solution and the last `q` and potential, so a solve after a small particle move
+//! starts from the previous one. [`solve_forces`] is the one-shot entry.
+
+mod fields;
+pub mod geometry;
+mod report;
+pub mod schur;
+mod solver;
+
+pub use fields::electric_field;
+pub use report::{ForcesReport, GridReport, ParticleReport};
+pub use solver::{ElectricSolver, PotentialSolution, GHOST};
+
+use crate::grid::SlabGrid;
+use crate::physics::mst::{self, MarkerRecord};
+use crate::physics::{ElectricParams, FluidParams, Particle};
+use crate::solvers::krylov::KrylovParams;
+use crate::solvers::multigrid::MultigridError;
+use decomposition::{Comm, DecompositionError, Field};
+use std::sync::Arc;
+use std::time::Instant;
+
+#[derive(Debug, thiserror::Error)]
+pub enum ElectricError {
+    #[error("electric: {0}")]
+    Input(String),
+    #[error("electric: interface system not converged after {iterations} iterations (relative residual {residual:e})")]
+    NotConverged { iterations: usize, residual: f64 },
+    #[error(transparent)]
+    Multigrid(#[from] MultigridError),
+    #[error("electric: {0}")]
+    Decomposition(#[from] DecompositionError),
+}
+
+/// Exact Dirichlet data on all four sides (verification only).
+pub type BoundaryFunction = Arc<dyn Fn([f64; 2]) -> f64 + Send + Sync>;
+
+#[derive(Clone)]
+pub struct ElectricOptions {
+    /// Relative residual of the interface system.
+    pub rtol: f64,
+    /// Relative residual of each Poisson solve.
+    pub poisson_rtol: f64,
+    pub max_iters: usize,
+    /// Control-point spacing along each boundary, in cells.
+    pub control_spacing: f64,
+    /// Compute the contour-integral cross-check.
+    pub contour: bool,
+    /// Verification only: impose `φ = f(x)` on all four sides instead of electrodes and
+    /// insulating walls.
+    pub exact_boundary: Option<BoundaryFunction>,
+}
+
+impl std::fmt::Debug for ElectricOptions {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("ElectricOptions")
+            .field("rtol", &self.rtol)
+            .field("poisson_rtol", &self.poisson_rtol)
+            .field("max_iters", &self.max_iters)
+            .field("control_spacing", &self.control_spacing)
+            .field("contour", &self.contour)
+            .field("exact_boundary", &self.exact_boundary.is_some())
+            .finish()
+    }
+}
+
+impl Default for ElectricOptions {
+    fn default() -> Self {
+        Self {
+            rtol: 1e-9,
+            poisson_rtol: 1e-11,
+            max_iters: 100,
+            control_spacing: 1.0,
+            contour: true,
+            exact_boundary: None,
+        }
+    }
+}
+
+impl ElectricOptions {
+    pub(crate) fn poisson_params(&self) -> KrylovParams {
+        KrylovParams {
+            rtol: self.poisson_rtol,
+            atol: 0.0,
+            max_iters: 200,
+            restart: 40,
+        }
+    }
+}
+
+/// Force and torque on one particle.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ParticleForce {
+    /// Surface Maxwell-stress force, N/m.
+    pub force: [f64; 2],
+    /// Surface torque, N m/m.
+    pub torque: f64,
+    /// Cross-check on a fluid contour (NaN if not computed).
+    pub contour_force: [f64; 2],
+    pub contour_torque: f64,
+    /// Offset of that contour from the boundary, m.
+    pub contour_offset: f64,
+}
+
+/// Everything one electric solve produces.
+pub struct ElectricSolution {
+    pub forces: Vec<ParticleForce>,
+    /// φ (V), E components and |E| (V/m), cell-centred, halo filled.
+    pub potential: Field,
+    pub field_x: Field,
+    pub field_y: Field,
+    pub field_magnitude: Field,
+    /// Every boundary marker (replicated, ordered by particle and index).
+    pub markers: Vec<MarkerRecord>,
+    /// Interface GMRES iterations and total multigrid-FGMRES iterations.
+    pub iterations: usize,
+    pub poisson_iterations: usize,
+    pub residual: f64,
+    pub wall_time: f64,
+}
+
+impl ElectricSolver {
+    /// Solves for φ and the DEP forces with the particles at their current poses.
+    pub fn solve(
+        &mut self,
+        comm: &Comm,
+        fluid: &FluidParams,
+        electric: &ElectricParams,
+        particles: &[Particle],
+    ) -> Result<ElectricSolution, ElectricError> {
+        let t0 = Instant::now();
+        let sol = self.solve_potential(comm, particles)?;
+        let eps = fluid.permittivity();
+        let (surf, markers) = mst::surface_forces(
+            comm,
+            &sol.geometry,
+            &sol.potential,
+            &sol.q,
+            particles,
+            eps,
+        );
+        let g = &self.slab.grid;
+        let (contour, delta) = if self.opts.contour {
+            let delta: Vec<f64> = (0..particles.len())
+                .map(|k| mst::contour_offset(k, particles, g.width, g.height, g.h))
+                .collect();
+            let c = mst::contour_forces(
+                comm,
+                &sol.geometry,
+                &sol.potential,
+                particles,
+                eps,
+                g.h,
+                g.nx,
+                &delta,
+            );
+            (c, delta)
+        } else {
+            (
+                vec![[f64::NAN; 3]; particles.len()],
+                vec![f64::NAN; particles.len()],
+            )
+        };
+        let forces = surf
+            .iter()
+            .zip(&contour)
+            .zip(&delta)
+            .map(|((s, c), d)| ParticleForce {
+                force: [s[0], s[1]],
+                torque: s[2],
+                contour_force: [c[0], c[1]],
+                contour_torque: c[2],
+                contour_offset: *d,
+            })
+            .collect();
+        let (ex, ey, em) = electric_field(comm, self, electric, &sol);
+        Ok(ElectricSolution {
+            forces,
+            potential: sol.potential,
+            field_x: ex,
+            field_y: ey,
+            field_magnitude: em,
+            markers,
+            iterations: sol.iterations,
+            poisson_iterations: sol.poisson_iterations,
+            residual: sol.residual,
+            wall_time: t0.elapsed().as_secs_f64(),
+        })
+    }
+}
+
+/// One-shot electric solve and DEP forces (builds the solver, solves once).
+pub fn solve_forces(
+    slab: &SlabGrid,
+    comm: &Comm,
+    electric: &ElectricParams,
+    fluid: &FluidParams,
+    particles: &[Particle],
+    opts: ElectricOptions,
+) -> Result<ElectricSolution, ElectricError> {
+    let t0 = Instant::now();
+    let mut solver = ElectricSolver::new(slab, comm, electric, fluid, opts)?;
+    let mut sol = solver.solve(comm, fluid, electric, particles)?;
+    sol.wall_time = t0.elapsed().as_secs_f64();
+    Ok(sol)
+}

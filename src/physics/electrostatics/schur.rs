@@ -1,0 +1,61 @@
+//! The augmented system for `q = [∂φ/∂n]` and the vectors GMRES iterates on.
+//!
+//! ```text
+//!   φ = φ_b + φ_q,   Δ_h φ_b = b (electrodes),   Δ_h φ_q = C(q) (IIM correction)
+//!   R_m(q, φ) = (σ_f ∂_n φ⁺ − σ_k ∂_n φ⁻)/((σ_f + σ_k)/2),   ∂_n φ⁻ = ∂_n φ⁺ − q
+//!   solve  R(q, φ_q) = −R(0, φ_b)
+//! ```
+//! The scaling makes the operator `I − 2K 𝒦'` at the continuous level (𝒦' the adjoint
+//! double-layer operator, `|K| = |σ_k − σ_f|/(σ_k + σ_f) < 1`): a second-kind equation, so
+//! GMRES needs few iterations for any contrast and grid. Each GMRES vector carries, as a
+//! passenger, the potential `φ_q` it induces, so the solution is assembled without a final
+//! Poisson solve: the preconditioner slot computes `z = (v, Δ_h⁻¹ C(v))`, and the operator
+//! reads `φ_q` from `z`.
+
+use crate::solvers::krylov::Space;
+use decomposition::Field;
+
+/// A jump vector (replicated on every rank) with, in solution space, its potential.
+#[derive(Debug, Clone)]
+pub struct Augmented {
+    pub q: Vec<f64>,
+    pub u: Option<Field>,
+}
+
+/// Dot products over `q` only (replicated, so identical on every rank).
+pub struct AugmentedSpace;
+
+impl Space<Augmented> for AugmentedSpace {
+    fn dot(&self, a: &Augmented, b: &Augmented) -> f64 {
+        a.q.iter().zip(&b.q).map(|(x, y)| x * y).sum()
+    }
+    fn axpy(&self, alpha: f64, x: &Augmented, y: &mut Augmented) {
+        y.q.iter_mut().zip(&x.q).for_each(|(a, b)| *a += alpha * b);
+        match (&x.u, &mut y.u) {
+            (Some(xu), Some(yu)) => {
+                for (a, b) in yu.raw_mut().iter_mut().zip(xu.raw()) {
+                    *a += alpha * b;
+                }
+            }
+            (None, None) => {}
+            (Some(xu), None) => {
+                let mut f = xu.clone();
+                f.raw_mut().iter_mut().for_each(|v| *v *= alpha);
+                y.u = Some(f);
+            }
+            (None, Some(_)) => panic!("augmented axpy: residual-space vector added to a solution"),
+        }
+    }
+    fn scale(&self, alpha: f64, x: &mut Augmented) {
+        x.q.iter_mut().for_each(|v| *v *= alpha);
+        if let Some(u) = &mut x.u {
+            u.raw_mut().iter_mut().for_each(|v| *v *= alpha);
+        }
+    }
+    fn zeros_like(&self, like: &Augmented) -> Augmented {
+        Augmented {
+            q: vec![0.0; like.q.len()],
+            u: None,
+        }
+    }
+}

@@ -1,0 +1,177 @@
+//! One multigrid level: the 5-point Laplacian on cell centres with homogeneous boundary
+//! conditions folded into the stencil, red–black Gauss–Seidel, and the grid transfers.
+//!
+//! ```text
+//!   Δ_h u(i,j) = (u(i-1,j) + u(i+1,j) + u(i,j-1) + u(i,j+1) - 4 u(i,j)) / h²
+//! ```
+//! A Dirichlet face (x = 0, W; y = 0, H when asked) has ghost `u_g = -u` (zero on the face),
+//! a Neumann face `u_g = u`, so boundary cells see diagonal `-5` or `-3` instead of `-4`.
+//! The stencil is symmetric negative definite (at least one Dirichlet side).
+//!
+//! Transfers (cell-centred, Wesseling 1992 §5): restriction is the 4-cell average; prolongation
+//! is bilinear (weights 9/16, 3/16, 3/16, 1/16) with boundary ghosts by the same reflection.
+//! Red–black ordering by global `(i + j) mod 2` makes each half-sweep independent of the
+//! slab decomposition, so a V-cycle is bitwise the same on any number of ranks.
+
+use decomposition::{Comm, Field, Layout};
+use std::ops::Range;
+use std::sync::Arc;
+
+/// Boundary type of the y = 0 and y = H walls (x = 0 and x = W are always Dirichlet).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum YBoundary {
+    Neumann,
+    Dirichlet,
+}
+
+#[derive(Debug, Clone)]
+pub struct Level {
+    pub layout: Arc<Layout>,
+    pub nx: usize,
+    pub ny: usize,
+    pub h: f64,
+    /// Every rank holds the whole level (coarse levels gathered).
+    pub replicated: bool,
+    pub y_bc: YBoundary,
+}
+
+impl Level {
+    /// Coefficient that a missing neighbour across a boundary face adds to the diagonal.
+    #[inline]
+    fn y_reflect(&self) -> f64 {
+        match self.y_bc {
+            YBoundary::Neumann => 1.0,
+            YBoundary::Dirichlet => -1.0,
+        }
+    }
+
+    /// Sum of the existing neighbours and the diagonal coefficient of cell `(i, j)`.
+    #[inline(always)]
+    fn neighbours(&self, u: &Field, i: isize, j: isize) -> (f64, f64) {
+        let (nx, ny) = (self.nx as isize, self.ny as isize);
+        let mut s = 0.0;
+        let mut diag = -4.0;
+        if i > 0 {
+            s += u[(i - 1, j)];
+        } else {
+            diag -= 1.0;
+        }
+        if i < nx - 1 {
+            s += u[(i + 1, j)];
+        } else {
+            diag -= 1.0;
+        }
+        if j > 0 {
+            s += u[(i, j - 1)];
+        } else {
+            diag += self.y_reflect();
+        }
+        if j < ny - 1 {
+            s += u[(i, j + 1)];
+        } else {
+            diag += self.y_reflect();
+        }
+        (s, diag)
+    }
+
+    /// `out = Δ_h u` on owned cells; `u` must have its halo filled.
+    pub fn apply(&self, u: &Field, out: &mut Field) {
+        let h2 = 1.0 / (self.h * self.h);
+        for i in u.owned_x() {
+            let i = i as isize;
+            for j in 0..self.ny as isize {
+                let (s, d) = self.neighbours(u, i, j);
+                out[(i, j)] = (s + d * u[(i, j)]) * h2;
+            }
+        }
+    }
+
+    /// `r = f - Δ_h u` on owned cells, then its halo filled.
+    pub fn residual(&self, comm: &Comm, u: &mut Field, f: &Field, r: &mut Field) {
+        u.fill_halo(comm);
+        self.apply(u, r);
+        for i in u.owned_x() {
+            let i = i as isize;
+            for j in 0..self.ny as isize {
+                r[(i, j)] = f[(i, j)] - r[(i, j)];
+            }
+        }
+    }
+
+    /// Red–black Gauss–Seidel sweeps for `Δ_h u = f`; `reverse` does black before red
+    /// (the adjoint order, for post-smoothing).
+    pub fn smooth(&self, comm: &Comm, u: &mut Field, f: &Field, sweeps: usize, reverse: bool) {
+        let h2 = self.h * self.h;
+        for _ in 0..sweeps {
+            for half in 0..2 {
+                let colour = if reverse { 1 - half } else { half };
+                u.fill_halo(comm);
+                for i in u.owned_x() {
+                    let i = i as isize;
+                    let j0 = (i + colour as isize).rem_euclid(2);
+                    let mut j = j0;
+                    while j < self.ny as isize {
+                        let (s, d) = self.neighbours(u, i, j);
+                        u[(i, j)] = (h2 * f[(i, j)] - s) / d;
+                        j += 2;
+                    }
+                }
+            }
+        }
+    }
+
+    /// Coarse cells `range` (x) of the 4-cell average of `fine` (halo filled), x-major.
+    pub fn restrict_owned(fine: &Field, range: Range<usize>, ny_c: usize) -> Vec<f64> {
+        let mut out = Vec::with_capacity(range.len() * ny_c);
+        for ic in range {
+            let i = 2 * ic as isize;
+            for jc in 0..ny_c as isize {
+                let j = 2 * jc;
+                out.push(
+                    0.25 * (fine[(i, j)] + fine[(i + 1, j)] + fine[(i, j + 1)] + fine[(i + 1, j + 1)]),
+                );
+            }
+        }
+        out
+    }
+
+    /// Coarse value at `(ic, jc)` with boundary reflection for one cell outside the level.
+    #[inline(always)]
+    fn coarse_value(&self, c: &Field, ic: isize, jc: isize) -> f64 {
+        let (nx, ny) = (self.nx as isize, self.ny as isize);
+        let mut sign = 1.0;
+        let mut i = ic;
+        let mut j = jc;
+        if i < 0 {
+            i = 0;
+            sign = -sign;
+        } else if i >= nx {
+            i = nx - 1;
+            sign = -sign;
+        }
+        if j < 0 || j >= ny {
+            j = j.clamp(0, ny - 1);
+            sign *= self.y_reflect();
+        }
+        sign * c[(i, j)]
+    }
+
+    /// `fine += P coarse` (bilinear) on the fine field's owned cells; `self` is the coarse
+    /// level and `coarse` must hold every coarse cell the owned fine cells touch.
+    pub fn prolong_add(&self, coarse: &Field, fine: &mut Field, ny_f: usize) {
+        for i in fine.owned_x() {
+            let i = i as isize;
+            let ic = i.div_euclid(2);
+            let io = if i % 2 == 0 { ic - 1 } else { ic + 1 };
+            for j in 0..ny_f as isize {
+                let jc = j.div_euclid(2);
+                let jo = if j % 2 == 0 { jc - 1 } else { jc + 1 };
+                let v = 0.5625 * self.coarse_value(coarse, ic, jc)
+                    + 0.1875
+                        * (self.coarse_value(coarse, io, jc) + self.coarse_value(coarse, ic, jo))
+                    + 0.0625 * self.coarse_value(coarse, io, jo);
+                fine[(i, j)] += v;
+            }
+        }
+    }
+}

@@ -52,7 +52,7 @@ impl LocalFit {
         let cj = (x[1] / h - 0.5).round() as isize;
         let mut radius: f64 = 2.6;
         loop {
-            let mut pts: Vec<((isize, isize), [f64; 2], [f64; 2])> = Vec::new();
+            let mut pts: Vec<((isize, isize), [f64; 3], [f64; 2])> = Vec::new();
             let r = radius.ceil() as isize + 1;
             for i in ci - r..=ci + r {
                 for j in cj - r..=cj + r {
@@ -73,7 +73,9 @@ impl LocalFit {
                     } else {
                         continue;
                     };
-                    pts.push(((i, j), d, jump));
+                    let rr = d[0].hypot(d[1]) / (radius * h);
+                    let w = (1.0 - rr * rr).powi(2);
+                    pts.push(((i, j), [d[0], d[1], w], jump));
                 }
             }
             if pts.len() >= 12 {
@@ -86,21 +88,21 @@ impl LocalFit {
         }
     }
 
-    fn solve(pts: &[((isize, isize), [f64; 2], [f64; 2])], h: f64) -> Option<Self> {
-        let basis = |d: [f64; 2]| {
+    fn solve(pts: &[((isize, isize), [f64; 3], [f64; 2])], h: f64) -> Option<Self> {
+        let basis = |d: [f64; 3]| {
             let (x, y) = (d[0] / h, d[1] / h);
             Vector6::new(1.0, x, y, x * x, x * y, y * y)
         };
         let mut m = Matrix6::<f64>::zeros();
         for (_, d, _) in pts {
             let b = basis(*d);
-            m += b * b.transpose();
+            m += b * b.transpose() * d[2];
         }
         let inv = m.try_inverse()?;
         let points = pts
             .iter()
             .map(|&(cell, d, jump)| {
-                let c = inv * basis(d);
+                let c = inv * basis(d) * d[2];
                 FitPoint {
                     cell,
                     w: [c[0], c[1] / h, c[2] / h],

@@ -127,12 +127,34 @@ impl ElectricSolver {
             let sk = particles[k].conductivity;
             ids.push((geo.offsets[k] + m) as u64);
             vals.push((sf * gn - sk * (gn - jd.q)) / (0.5 * (sf + sk)));
+            vals.push(gn);
         }
         let ids = comm.all_gather_u64(&ids);
         let vals = comm.all_gather_f64(&vals);
+        let mut r = vec![0.0; geo.len()];
+        let mut gn = vec![0.0; geo.len()];
+        for (i, v) in ids.iter().zip(vals.chunks_exact(2)) {
+            r[*i as usize] = v[0];
+            gn[*i as usize] = v[1];
+        }
+        // Replace the weighted mean of the local conditions by the net fluid-side flux,
+        // ∮ ∂_n φ⁺ ds = 0: equivalent in the continuum, and it keeps the monopole mode of q
+        // well conditioned when σ_k ≫ σ_f (otherwise O(h²) errors in ∮ ∂_n φ⁻ are amplified
+        // by σ_k/σ_f into a spurious net charge).
         let mut out = vec![0.0; geo.len()];
-        for (i, v) in ids.iter().zip(vals) {
-            out[*i as usize] = v;
+        for (k, c) in geo.controls.iter().enumerate() {
+            let range = geo.offsets[k]..geo.offsets[k + 1];
+            let (mut wsum, mut rmean, mut flux) = (0.0, 0.0, 0.0);
+            for (m, i) in range.clone().enumerate() {
+                let w = c.markers.markers[m].weight;
+                wsum += w;
+                rmean += w * r[i];
+                flux += w * gn[i];
+            }
+            let shift = (flux - rmean) / wsum;
+            for i in range {
+                out[i] = r[i] + shift;
+            }
         }
         out
     }

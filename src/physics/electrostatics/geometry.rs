@@ -36,10 +36,10 @@ pub fn validate(slab: &SlabGrid, particles: &[Particle]) -> Result<(), ElectricE
             )));
         }
         let w = p.shape.min_half_width();
-        if !(w.is_finite() && w >= 2.0 * h) {
+        if !(w.is_finite() && w >= 1.5 * h) {
             return Err(ElectricError::Input(format!(
-                "particle {k}: smallest half-width {w:e} m is below 2 grid cells ({:e} m); refine the grid",
-                2.0 * h
+                "particle {k}: smallest half-width {w:e} m is below 1.5 grid cells ({:e} m); refine the grid",
+                1.5 * h
             )));
         }
         let m = MarkerSet::with_spacing(p.shape.as_ref(), &p.pose, 0.25 * h);

@@ -109,7 +109,8 @@ fn main() {
                 ..Default::default()
             };
             let t0 = std::time::Instant::now();
-            let mut solver = ElectricSolver::new(&slab, comm, &electric, &fluid, opts).expect("solver");
+            let mut solver =
+                ElectricSolver::new(&slab, comm, &electric, &fluid, opts).expect("solver");
             let particles = vec![Particle {
                 shape: Arc::new(Circle::new(ex.a)),
                 pose: Pose::new(ex.c, 0.3),
@@ -117,7 +118,9 @@ fn main() {
                 external_force: [0.0; 2],
                 external_torque: 0.0,
             }];
-            let sol = solver.solve(comm, &fluid, &electric, &particles).expect("solve");
+            let sol = solver
+                .solve(comm, &fluid, &electric, &particles)
+                .expect("solve");
             let seconds = t0.elapsed().as_secs_f64();
             let mut local = 0.0f64;
             for i in sol.potential.owned_x() {
@@ -146,14 +149,26 @@ fn main() {
         }
         if comm.is_root() {
             println!("sigma_p/sigma_f = {ratio:e}");
-            println!("{:>6} {:>11} {:>6} {:>11} {:>6} {:>11} {:>6} {:>5} {:>7} {:>8}",
-                "cells", "phi_max", "order", "E_fluid", "order", "E_part", "order", "its", "mg_its", "seconds");
+            println!(
+                "{:>6} {:>11} {:>6} {:>11} {:>6} {:>11} {:>6} {:>5} {:>7} {:>8}",
+                "cells",
+                "phi_max",
+                "order",
+                "E_fluid",
+                "order",
+                "E_part",
+                "order",
+                "its",
+                "mg_its",
+                "seconds"
+            );
             for (i, r) in rows.iter().enumerate() {
                 let ord = |f: fn(&Row) -> f64| {
                     if i == 0 {
                         f64::NAN
                     } else {
-                        (f(&rows[i - 1]) / f(r)).ln() / (r.cells as f64 / rows[i - 1].cells as f64).ln()
+                        (f(&rows[i - 1]) / f(r)).ln()
+                            / (r.cells as f64 / rows[i - 1].cells as f64).ln()
                     }
                 };
                 println!(

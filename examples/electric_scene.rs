@@ -16,7 +16,10 @@ fn main() {
     let env = Environment::init().expect("MPI");
     let comm = env.comm();
     let args: Vec<String> = std::env::args().skip(1).collect();
-    let cells: usize = args.first().map(|s| s.parse().expect("cells")).unwrap_or(128);
+    let cells: usize = args
+        .first()
+        .map(|s| s.parse().expect("cells"))
+        .unwrap_or(128);
     let scene = args.get(1).map(String::as_str).unwrap_or("2c");
     let um = 1e-6;
     let (w, d, th) = (150.0 * um, 21.25 * um, std::f64::consts::FRAC_PI_4);

@@ -26,7 +26,10 @@ fn circle_in_uniform_field_converges_at_second_order() {
         });
         let (mut ephi, mut ef, mut ep, mut its) = (vec![], vec![], vec![], vec![]);
         println!("sigma_p/sigma_f = {ratio:e}");
-        println!("{:>6} {:>11} {:>11} {:>11} {:>5} {:>8}", "cells", "phi_max", "E_fluid", "E_part", "its", "mg/its");
+        println!(
+            "{:>6} {:>11} {:>11} {:>11} {:>5} {:>8}",
+            "cells", "phi_max", "E_fluid", "E_part", "its", "mg/its"
+        );
         for &n in &cells {
             let grid = Grid::new(1.0, 1.0, n, n);
             let slab = SlabGrid::new(grid.clone(), comm, 5).unwrap();
@@ -74,10 +77,16 @@ fn circle_in_uniform_field_converges_at_second_order() {
         assert!(o_ef >= 1.5, "ratio {ratio}: fluid-side E order {o_ef}");
         assert!(o_ep >= 1.5, "ratio {ratio}: particle-side E order {o_ep}");
         // Relative errors, E0 = 1, a = 0.25: the finest grid is accurate.
-        assert!(ephi[3] < 2e-5 && ef[3] < 5e-4, "ratio {ratio}: {ephi:?} {ef:?}");
+        assert!(
+            ephi[3] < 2e-5 && ef[3] < 5e-4,
+            "ratio {ratio}: {ephi:?} {ef:?}"
+        );
         // Iteration counts do not grow with the grid.
         let (first, last) = (its[0], its[3]);
-        assert!(last.0 <= first.0 + 1 && last.0 <= 10, "interface iterations {its:?}");
+        assert!(
+            last.0 <= first.0 + 1 && last.0 <= 10,
+            "interface iterations {its:?}"
+        );
         assert!(last.1 <= first.1 + 10, "multigrid iterations {its:?}");
     }
 }

@@ -13,7 +13,13 @@ use electric_common::*;
 use std::f64::consts::PI;
 use std::sync::Arc;
 
-fn solve_uniform(comm: &Comm, n: usize, fl: &FluidParams, ps: &[Particle], e0: f64) -> ElectricSolution {
+fn solve_uniform(
+    comm: &Comm,
+    n: usize,
+    fl: &FluidParams,
+    ps: &[Particle],
+    e0: f64,
+) -> ElectricSolution {
     solve_with_data(comm, n, fl, ps, Arc::new(move |x: [f64; 2]| -e0 * x[0]))
 }
 
@@ -51,7 +57,13 @@ fn single_particle_feels_no_force(comm: &Comm) {
             e0: 1.0,
         };
         let c = ex.c;
-        let sol = solve_with_data(comm, n, &fl, &[circle(c, a, 0.1)], Arc::new(move |x| ex.phi(x)));
+        let sol = solve_with_data(
+            comm,
+            n,
+            &fl,
+            &[circle(c, a, 0.1)],
+            Arc::new(move |x| ex.phi(x)),
+        );
         let scale = fl.permittivity() * a;
         let f = &sol.forces[0];
         let (rs, rc) = (norm(f.force) / scale, norm(f.contour_force) / scale);
@@ -67,7 +79,17 @@ fn single_particle_feels_no_force(comm: &Comm) {
 }
 
 /// DESIGN §6 on particle 2 (r̂ from 1 to 2 at θ from the field).
-fn dipole_force(eps: f64, k1: f64, k2: f64, a1: f64, a2: f64, e0: f64, r: f64, th: f64) -> [f64; 2] {
+#[allow(clippy::too_many_arguments)]
+fn dipole_force(
+    eps: f64,
+    k1: f64,
+    k2: f64,
+    a1: f64,
+    a2: f64,
+    e0: f64,
+    r: f64,
+    th: f64,
+) -> [f64; 2] {
     let s = -4.0 * PI * eps * k1 * k2 * a1 * a1 * a2 * a2 * e0 * e0 / r.powi(3);
     let (fr, ft) = (s * (2.0 * th).cos(), s * (2.0 * th).sin());
     [fr * th.cos() - ft * th.sin(), fr * th.sin() + ft * th.cos()]
@@ -92,7 +114,10 @@ fn far_pair_follows_dipole_law(comm: &Comm) {
         assert!(err < 0.1, "theta {th}: contour force {f:?} vs dipole {d:?}");
         // The surface integral resolves a ≈ 7.7 h only: its net force is a small
         // difference of large tractions (see docs/electric.md).
-        assert!(errs < 0.35, "theta {th}: surface force {fs:?} vs dipole {d:?}");
+        assert!(
+            errs < 0.35,
+            "theta {th}: surface force {fs:?} vs dipole {d:?}"
+        );
         // Particle 1 feels the opposite force (the exact data make the box neutral).
         let f1 = sol.forces[0].contour_force;
         assert!(norm([f1[0] + f[0], f1[1] + f[1]]) < 0.1 * norm(d));
@@ -102,7 +127,15 @@ fn far_pair_follows_dipole_law(comm: &Comm) {
 fn paper_scene(comm: &Comm, n: usize, ps: &[Particle]) -> ElectricSolution {
     let w = 150e-6;
     let slab = SlabGrid::new(Grid::new(w, w, n, n), comm, 5).unwrap();
-    solve_forces(&slab, comm, &electrodes(-0.5, 0.5), &fluid(1e-4, 80.0), ps, ElectricOptions::default()).unwrap()
+    solve_forces(
+        &slab,
+        comm,
+        &electrodes(-0.5, 0.5),
+        &fluid(1e-4, 80.0),
+        ps,
+        ElectricOptions::default(),
+    )
+    .unwrap()
 }
 
 fn symmetric_scenes_give_symmetric_forces(comm: &Comm) {
@@ -118,7 +151,10 @@ fn symmetric_scenes_give_symmetric_forces(comm: &Comm) {
     let sc = norm(f0);
     println!("mirror: {f0:?} {f1:?}");
     assert!((f0[0] - f1[0]).abs() < 1e-9 * sc && (f0[1] + f1[1]).abs() < 1e-9 * sc);
-    assert!(f0[1] < 0.0, "perpendicular to the field, similar particles repel");
+    assert!(
+        f0[1] < 0.0,
+        "perpendicular to the field, similar particles repel"
+    );
     // 180° rotation about the box centre: two equal tilted ellipses.
     let e = Arc::new(Ellipse::new(9.0 * um, 4.5 * um));
     let c = 0.5 * w;
@@ -129,7 +165,10 @@ fn symmetric_scenes_give_symmetric_forces(comm: &Comm) {
     ];
     let s = paper_scene(comm, 128, &ps);
     let (a, b) = (&s.forces[0], &s.forces[1]);
-    println!("rotation: {:?} {:?} torques {:e} {:e}", a.force, b.force, a.torque, b.torque);
+    println!(
+        "rotation: {:?} {:?} torques {:e} {:e}",
+        a.force, b.force, a.torque, b.torque
+    );
     let sc = norm(a.force);
     assert!(norm([a.force[0] + b.force[0], a.force[1] + b.force[1]]) < 1e-9 * sc);
     assert!((a.torque - b.torque).abs() < 1e-9 * a.torque.abs());
@@ -141,20 +180,42 @@ fn paper_pair_surface_and_contour_agree(comm: &Comm) {
     let (w, d, th) = (150.0 * um, 21.25 * um, PI / 4.0);
     let c = 0.5 * w;
     let ps = vec![
-        circle([c - 0.5 * d * th.cos(), c - 0.5 * d * th.sin()], 9.0 * um, 1e-5),
-        circle([c + 0.5 * d * th.cos(), c + 0.5 * d * th.sin()], 4.5 * um, 1e-5),
+        circle(
+            [c - 0.5 * d * th.cos(), c - 0.5 * d * th.sin()],
+            9.0 * um,
+            1e-5,
+        ),
+        circle(
+            [c + 0.5 * d * th.cos(), c + 0.5 * d * th.sin()],
+            4.5 * um,
+            1e-5,
+        ),
     ];
     let s = paper_scene(comm, 256, &ps);
     let eps = fluid(1e-4, 80.0).permittivity();
     let e0: f64 = 1.0 / w;
     for (k, f) in s.forces.iter().enumerate() {
-        let rel = norm([f.force[0] - f.contour_force[0], f.force[1] - f.contour_force[1]]) / norm(f.contour_force);
+        let rel = norm([
+            f.force[0] - f.contour_force[0],
+            f.force[1] - f.contour_force[1],
+        ]) / norm(f.contour_force);
         let a = if k == 0 { 9.0 * um } else { 4.5 * um };
         let tscale = eps * e0 * e0 * a * a;
-        println!("2c particle {k}: surface {:?} contour {:?} rel diff {rel:.3}, torque/scale {:.1e}", f.force, f.contour_force, f.torque / tscale);
-        assert!(rel < 0.06, "particle {k}: surface and contour forces differ by {rel}");
+        println!(
+            "2c particle {k}: surface {:?} contour {:?} rel diff {rel:.3}, torque/scale {:.1e}",
+            f.force,
+            f.contour_force,
+            f.torque / tscale
+        );
+        assert!(
+            rel < 0.06,
+            "particle {k}: surface and contour forces differ by {rel}"
+        );
         assert!((f.torque / tscale).abs() < 1e-3, "circle torque");
-        assert!((f.contour_torque / tscale).abs() < 1e-2, "circle contour torque");
+        assert!(
+            (f.contour_torque / tscale).abs() < 1e-2,
+            "circle contour torque"
+        );
     }
     // Similar particles at 45°: the pair turns towards the field (clockwise): on the small
     // particle the force has a component along −θ̂ = (sin θ, −cos θ).
@@ -166,29 +227,58 @@ fn bad_input_is_rejected(comm: &Comm) {
     let w = 150e-6;
     let slab = SlabGrid::new(Grid::new(w, w, 64, 64), comm, 5).unwrap();
     let run = |ps: Vec<Particle>, fl: FluidParams| {
-        solve_forces(&slab, comm, &electrodes(-0.5, 0.5), &fl, &ps, ElectricOptions::default())
-            .err()
-            .map(|e| e.to_string())
-            .unwrap_or_default()
+        solve_forces(
+            &slab,
+            comm,
+            &electrodes(-0.5, 0.5),
+            &fl,
+            &ps,
+            ElectricOptions::default(),
+        )
+        .err()
+        .map(|e| e.to_string())
+        .unwrap_or_default()
     };
     let fl = fluid(1e-4, 80.0);
     let m = run(vec![circle([75e-6, 75e-6], 9e-6, -1.0)], fl);
-    assert!(m.contains("particle 0") && m.contains("conductivity"), "{m}");
+    assert!(
+        m.contains("particle 0") && m.contains("conductivity"),
+        "{m}"
+    );
     let m = run(vec![circle([75e-6, 75e-6], 9e-6, 0.0)], fl);
     assert!(m.contains("conductivity"), "{m}");
     let m = run(vec![circle([75e-6, 75e-6], 9e-6, 1e-5)], fluid(0.0, 80.0));
     assert!(m.contains("fluid conductivity"), "{m}");
     let m = run(
-        vec![particle(Arc::new(Ellipse::new(9e-6, 0.0)), [75e-6, 75e-6], 0.0, 1e-5)],
+        vec![particle(
+            Arc::new(Ellipse::new(9e-6, 0.0)),
+            [75e-6, 75e-6],
+            0.0,
+            1e-5,
+        )],
         fl,
     );
     assert!(m.contains("half-width"), "{m}");
     let m = run(
-        vec![circle([70e-6, 75e-6], 9e-6, 1e-5), circle([88e-6, 75e-6], 9e-6, 1e-5)],
+        vec![
+            circle([70e-6, 75e-6], 9e-6, 1e-5),
+            circle([88e-6, 75e-6], 9e-6, 1e-5),
+        ],
         fl,
     );
-    assert!(m.contains("particles 0 and 1") && m.contains("closer"), "{m}");
-    let m = run(vec![particle(Arc::new(Circle::new(9e-6)), [5e-6, 75e-6], 0.0, 1e-5)], fl);
+    assert!(
+        m.contains("particles 0 and 1") && m.contains("closer"),
+        "{m}"
+    );
+    let m = run(
+        vec![particle(
+            Arc::new(Circle::new(9e-6)),
+            [5e-6, 75e-6],
+            0.0,
+            1e-5,
+        )],
+        fl,
+    );
     assert!(m.contains("walls"), "{m}");
 }
 

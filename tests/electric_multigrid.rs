@@ -41,12 +41,20 @@ fn poisson_manufactured_solution_and_grid_independent_iterations() {
         }
         errs.push(comm.max(e));
         its.push(rep.iterations);
-        println!("n = {n}: levels {}, iterations {}, error {:.3e}", mg.depth(), rep.iterations, errs.last().unwrap());
+        println!(
+            "n = {n}: levels {}, iterations {}, error {:.3e}",
+            mg.depth(),
+            rep.iterations,
+            errs.last().unwrap()
+        );
     }
     for w in errs.windows(2) {
         let order = (w[0] / w[1]).log2();
         assert!((1.9..2.1).contains(&order), "order {order}: {errs:?}");
     }
     assert!(its.iter().all(|&k| k <= 12), "iterations {its:?}");
-    assert!(its[4] <= its[0] + 2, "iterations grow with the grid: {its:?}");
+    assert!(
+        its[4] <= its[0] + 2,
+        "iterations grow with the grid: {its:?}"
+    );
 }

@@ -9,7 +9,11 @@ fn example(name: &str) -> PathBuf {
     let exe = std::env::current_exe().unwrap();
     let dir = exe.parent().unwrap().parent().unwrap().join("examples");
     let path = dir.join(name);
-    assert!(path.exists(), "example binary {} not built (cargo test builds examples)", path.display());
+    assert!(
+        path.exists(),
+        "example binary {} not built (cargo test builds examples)",
+        path.display()
+    );
     path
 }
 
@@ -41,7 +45,11 @@ fn forces_are_bitwise_identical_on_1_2_3_ranks() {
         let one = run(1, &args);
         assert_eq!(one.len(), 4, "{one:?}");
         for p in [2, 3] {
-            assert_eq!(run(p, &args), one, "{p} ranks differ from 1 rank for {args:?}");
+            assert_eq!(
+                run(p, &args),
+                one,
+                "{p} ranks differ from 1 rank for {args:?}"
+            );
         }
     }
 }

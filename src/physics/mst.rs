@@ -13,9 +13,9 @@
 //! global marker-id order ([`Comm::keyed_sums`]), so the result is independent of the
 //! decomposition.
 
-use crate::physics::electrostatics::geometry::{min_gap, owner_column, InterfaceGeometry};
 use crate::geometry::Vec2;
 use crate::operators::iim::LocalFit;
+use crate::physics::electrostatics::geometry::{min_gap, owner_column, InterfaceGeometry};
 use crate::physics::Particle;
 use decomposition::{Comm, Field};
 
@@ -24,7 +24,10 @@ use decomposition::{Comm, Field};
 pub fn traction(eps: f64, e: Vec2, n: Vec2) -> Vec2 {
     let en = e[0] * n[0] + e[1] * n[1];
     let e2 = e[0] * e[0] + e[1] * e[1];
-    [eps * (en * e[0] - 0.5 * e2 * n[0]), eps * (en * e[1] - 0.5 * e2 * n[1])]
+    [
+        eps * (en * e[0] - 0.5 * e2 * n[0]),
+        eps * (en * e[1] - 0.5 * e2 * n[1]),
+    ]
 }
 
 /// One boundary marker with its fields and traction.
@@ -77,8 +80,19 @@ pub fn surface_forces(
         bins.push(k);
         vals.extend([w * tn[0], w * tn[1], w * (r[0] * tn[1] - r[1] * tn[0])]);
         recs.extend([
-            k as f64, m as f64, mk.x[0], mk.x[1], mk.normal[0], mk.normal[1], w, ef[0], ef[1],
-            ep[0], ep[1], tn[0], tn[1],
+            k as f64,
+            m as f64,
+            mk.x[0],
+            mk.x[1],
+            mk.normal[0],
+            mk.normal[1],
+            w,
+            ef[0],
+            ef[1],
+            ep[0],
+            ep[1],
+            tn[0],
+            tn[1],
         ]);
     }
     let sums = comm.keyed_sums(&keys, &bins, &vals, 3, particles.len());
@@ -113,7 +127,10 @@ pub fn contour_offset(k: usize, particles: &[Particle], width: f64, height: f64,
     }
     let c = p.pose.center;
     let r = p.shape.bounding_radius();
-    let wall = (c[0] - r).min(width - c[0] - r).min(c[1] - r).min(height - c[1] - r);
+    let wall = (c[0] - r)
+        .min(width - c[0] - r)
+        .min(c[1] - r)
+        .min(height - c[1] - r);
     clear.min(0.5 * wall)
 }
 

@@ -128,7 +128,8 @@ impl Crossings {
     ) {
         let ih2 = 1.0 / (h * h);
         for c in &self.list {
-            let (qv, qt) = controls[c.particle].interpolate(c.t, &q[c.particle], &dq_dt[c.particle]);
+            let (qv, qt) =
+                controls[c.particle].interpolate(c.t, &q[c.particle], &dq_dt[c.particle]);
             let jd = JumpData {
                 x: [0.0; 2],
                 normal: c.normal,

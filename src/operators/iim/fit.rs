@@ -14,6 +14,9 @@ use crate::geometry::Vec2;
 use decomposition::Field;
 use nalgebra::{Matrix6, Vector6};
 
+/// A cell of a fit being formed: index, `(dx, dy, weight)`, jump coefficients.
+type Candidate = ((isize, isize), [f64; 3], [f64; 2]);
+
 /// One cell of a fit with its weights.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct FitPoint {
@@ -52,7 +55,7 @@ impl LocalFit {
         let cj = (x[1] / h - 0.5).round() as isize;
         let mut radius: f64 = 2.6;
         loop {
-            let mut pts: Vec<((isize, isize), [f64; 3], [f64; 2])> = Vec::new();
+            let mut pts: Vec<Candidate> = Vec::new();
             let r = radius.ceil() as isize + 1;
             for i in ci - r..=ci + r {
                 for j in cj - r..=cj + r {
@@ -88,7 +91,7 @@ impl LocalFit {
         }
     }
 
-    fn solve(pts: &[((isize, isize), [f64; 3], [f64; 2])], h: f64) -> Option<Self> {
+    fn solve(pts: &[Candidate], h: f64) -> Option<Self> {
         let basis = |d: [f64; 3]| {
             let (x, y) = (d[0] / h, d[1] / h);
             Vector6::new(1.0, x, y, x * x, x * y, y * y)

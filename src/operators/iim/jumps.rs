@@ -51,7 +51,11 @@ impl ControlPoints {
     pub fn new(shape: &dyn Shape, pose: &Pose, n: usize) -> Self {
         let markers = MarkerSet::uniform(shape, pose, n);
         let speed = markers.markers.iter().map(|m| shape.speed(m.t)).collect();
-        let curvature = markers.markers.iter().map(|m| shape.curvature(m.t)).collect();
+        let curvature = markers
+            .markers
+            .iter()
+            .map(|m| shape.curvature(m.t))
+            .collect();
         Self {
             markers,
             speed,

@@ -108,11 +108,7 @@ impl InterfaceGeometry {
         let h = g.h;
         let gh = layout.ghost as isize;
         let own = layout.owned_x();
-        let regions = Regions::new(
-            g,
-            particles,
-            own.start as isize - gh..own.end as isize + gh,
-        );
+        let regions = Regions::new(g, particles, own.start as isize - gh..own.end as isize + gh);
         let crossings = Crossings::new(g, particles, &regions, own.clone());
         let mut controls = Vec::new();
         let mut offsets = vec![0];

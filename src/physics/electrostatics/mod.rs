@@ -76,8 +76,8 @@ impl std::fmt::Debug for ElectricOptions {
 impl Default for ElectricOptions {
     fn default() -> Self {
         Self {
-            rtol: 1e-9,
-            poisson_rtol: 1e-11,
+            rtol: 1e-7,
+            poisson_rtol: 1e-9,
             max_iters: 100,
             control_spacing: 1.0,
             contour: true,
@@ -111,6 +111,18 @@ pub struct ParticleForce {
     pub contour_offset: f64,
 }
 
+impl ParticleForce {
+    /// The force to drive the dynamics: the contour integral when it was computed (measured
+    /// to be the more accurate one, docs/electric.md), else the surface integral.
+    pub fn dep_force(&self) -> [f64; 2] {
+        if self.contour_force.iter().all(|v| v.is_finite()) {
+            self.contour_force
+        } else {
+            self.force
+        }
+    }
+}
+
 /// Everything one electric solve produces.
 pub struct ElectricSolution {
     pub forces: Vec<ParticleForce>,
@@ -140,14 +152,8 @@ impl ElectricSolver {
         let t0 = Instant::now();
         let sol = self.solve_potential(comm, particles)?;
         let eps = fluid.permittivity();
-        let (surf, markers) = mst::surface_forces(
-            comm,
-            &sol.geometry,
-            &sol.potential,
-            &sol.q,
-            particles,
-            eps,
-        );
+        let (surf, markers) =
+            mst::surface_forces(comm, &sol.geometry, &sol.potential, &sol.q, particles, eps);
         let g = &self.slab.grid;
         let (contour, delta) = if self.opts.contour {
             let delta: Vec<f64> = (0..particles.len())

@@ -275,7 +275,12 @@ fn boundary_value(slab: &SlabGrid, e: &ElectricParams, o: &ElectricOptions, x: [
 }
 
 /// `b`: Dirichlet faces move `−2 g / h²` to the right-hand side of their boundary cells.
-fn boundary_rhs(slab: &SlabGrid, layout: &Arc<Layout>, e: &ElectricParams, o: &ElectricOptions) -> Field {
+fn boundary_rhs(
+    slab: &SlabGrid,
+    layout: &Arc<Layout>,
+    e: &ElectricParams,
+    o: &ElectricOptions,
+) -> Field {
     let g = &slab.grid;
     let h = g.h;
     let c = -2.0 / (h * h);

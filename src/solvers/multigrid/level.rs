@@ -128,7 +128,10 @@ impl Level {
             for jc in 0..ny_c as isize {
                 let j = 2 * jc;
                 out.push(
-                    0.25 * (fine[(i, j)] + fine[(i + 1, j)] + fine[(i, j + 1)] + fine[(i + 1, j + 1)]),
+                    0.25 * (fine[(i, j)]
+                        + fine[(i + 1, j)]
+                        + fine[(i, j + 1)]
+                        + fine[(i + 1, j + 1)]),
                 );
             }
         }

@@ -263,4 +263,3 @@ fn dense_operator(lev: &Level) -> Mat<f64> {
     }
     a
 }
-

@@ -1,0 +1,180 @@
+//! Benchmark of the electric solve on the paper's case 2c-like scene: per grid, the
+//! iterations, seconds, forces (surface and contour), their change per refinement, and the
+//! ratio of the electric solve to one plain constant-coefficient multigrid Poisson solve on
+//! the same grid, cold and warm-started after a small particle move.
+//!
+//! `cargo run --release --example electric_bench -- 64,128,256,512[,1024]`
+
+use decomposition::{Environment, Field};
+use depsim::geometry::{Circle, Pose};
+use depsim::grid::{Grid, SlabGrid};
+use depsim::physics::electrostatics::{ElectricOptions, ElectricSolver};
+use depsim::physics::{ElectricParams, FluidModel, FluidParams, NetFlux, Particle};
+use std::sync::Arc;
+use std::time::Instant;
+
+fn main() {
+    let env = Environment::init().expect("MPI");
+    let comm = env.comm();
+    let cells: Vec<usize> = std::env::args()
+        .nth(1)
+        .unwrap_or_else(|| "64,128,256,512".into())
+        .split(',')
+        .map(|s| s.parse().expect("cells"))
+        .collect();
+    let um = 1e-6;
+    let (w, d, th) = (150.0 * um, 21.25 * um, std::f64::consts::FRAC_PI_4);
+    let c = [0.5 * w, 0.5 * w];
+    let place = |shift: f64| {
+        let c1 = [c[0] - 0.5 * d * th.cos() + shift, c[1] - 0.5 * d * th.sin()];
+        let c2 = [c[0] + 0.5 * d * th.cos(), c[1] + 0.5 * d * th.sin() + shift];
+        let p = |r: f64, x| Particle {
+            shape: Arc::new(Circle::new(r)),
+            pose: Pose::new(x, 0.0),
+            conductivity: 1e-5,
+            external_force: [0.0; 2],
+            external_torque: 0.0,
+        };
+        vec![p(9.0 * um, c1), p(4.5 * um, c2)]
+    };
+    let fluid = FluidParams {
+        conductivity: 1e-4,
+        relative_permittivity: 80.0,
+        viscosity: 1e-3,
+        density: 1e3,
+        model: FluidModel::Stokes,
+        net_flux: NetFlux::Free,
+    };
+    let electric = ElectricParams {
+        left_potential: -0.5,
+        right_potential: 0.5,
+    };
+    let mut rows = vec![];
+    for &n in &cells {
+        let grid = Grid::new(w, w, n, n);
+        let slab = SlabGrid::new(grid.clone(), comm, 5).expect("slab");
+        let mut opts = ElectricOptions::default();
+        if let Ok(v) = std::env::var("ELECTRIC_RTOL") {
+            opts.rtol = v.parse().expect("ELECTRIC_RTOL");
+        }
+        if let Ok(v) = std::env::var("ELECTRIC_POISSON_RTOL") {
+            opts.poisson_rtol = v.parse().expect("ELECTRIC_POISSON_RTOL");
+        }
+        let t0 = Instant::now();
+        let mut solver =
+            ElectricSolver::new(&slab, comm, &electric, &fluid, opts.clone()).expect("solver");
+        let t_setup = t0.elapsed().as_secs_f64();
+        // One plain Poisson solve: a smooth right-hand side, from zero, same tolerance as
+        // the solves inside the electric solve.
+        let f = Field::from_fn(solver.layout.clone(), |i, j| {
+            let [x, y] = grid.cell_center(i as isize, j as isize);
+            (x / w * 3.0).sin() * (y / w * 2.0).cos()
+        });
+        let mut u = Field::zeros(solver.layout.clone());
+        let t1 = Instant::now();
+        let prep = solver.mg.solve(
+            comm,
+            &f,
+            &mut u,
+            &depsim::solvers::krylov::KrylovParams {
+                rtol: opts.poisson_rtol,
+                atol: 0.0,
+                max_iters: 200,
+                restart: 40,
+            },
+        );
+        let t_poisson = t1.elapsed().as_secs_f64();
+        let t2 = Instant::now();
+        let cold = solver
+            .solve(comm, &fluid, &electric, &place(0.0))
+            .expect("cold");
+        let t_cold = t2.elapsed().as_secs_f64();
+        let t3 = Instant::now();
+        let pot_cold = {
+            solver.reset();
+            solver
+                .solve_potential(comm, &place(0.0))
+                .expect("cold potential")
+        };
+        let t_cold_pot = t3.elapsed().as_secs_f64();
+        // Warm: both particles moved by a quarter cell.
+        let _ = solver.solve_potential(comm, &place(0.0)).expect("state");
+        let t4 = Instant::now();
+        let warm = solver
+            .solve_potential(comm, &place(0.25 * grid.h))
+            .expect("warm");
+        let t_warm_pot = t4.elapsed().as_secs_f64();
+        rows.push((
+            n,
+            cold.forces.clone(),
+            cold.iterations,
+            cold.poisson_iterations,
+            prep.iterations,
+            t_setup,
+            t_poisson,
+            t_cold,
+            t_cold_pot,
+            t_warm_pot,
+            warm.iterations,
+            warm.poisson_iterations,
+            pot_cold.iterations,
+        ));
+    }
+    if !comm.is_root() {
+        return;
+    }
+    println!("## timing (one rank)");
+    println!("| cells | interface its (cold/warm) | MG-FGMRES its cold / warm | plain Poisson its | setup s | plain Poisson s | cold potential s | cold total s | warm potential s | cold/Poisson | warm/Poisson |");
+    println!("|---|---|---|---|---|---|---|---|---|---|---|");
+    for r in &rows {
+        println!(
+            "| {} | {} / {} | {} / {} | {} | {:.3} | {:.4} | {:.3} | {:.3} | {:.3} | {:.1} | {:.1} |",
+            r.0, r.12, r.10, r.3, r.11, r.4, r.5, r.6, r.8, r.7, r.9, r.8 / r.6, r.9 / r.6
+        );
+    }
+    for (label, pick) in [("surface", 0usize), ("contour", 1)] {
+        println!("## forces, {label} integral (N/m); rel. change = |F_n − F_n/2| / |F_n|");
+        println!("| cells | F1x | F1y | F2x | F2y | rel. change 1 | rel. change 2 |");
+        println!("|---|---|---|---|---|---|---|");
+        let get = |f: &depsim::physics::electrostatics::ParticleForce| {
+            if pick == 0 {
+                f.force
+            } else {
+                f.contour_force
+            }
+        };
+        for (i, r) in rows.iter().enumerate() {
+            let f1 = get(&r.1[0]);
+            let f2 = get(&r.1[1]);
+            let ch = |k: usize| {
+                if i == 0 {
+                    "".to_string()
+                } else {
+                    let a = get(&rows[i - 1].1[k]);
+                    let b = get(&r.1[k]);
+                    format!(
+                        "{:.2e}",
+                        (a[0] - b[0]).hypot(a[1] - b[1]) / b[0].hypot(b[1])
+                    )
+                }
+            };
+            println!(
+                "| {} | {:.5e} | {:.5e} | {:.5e} | {:.5e} | {} | {} |",
+                r.0,
+                f1[0],
+                f1[1],
+                f2[0],
+                f2[1],
+                ch(0),
+                ch(1)
+            );
+        }
+    }
+    println!("## torques (N m/m)");
+    for r in &rows {
+        println!(
+            "| {} | {:.2e} | {:.2e} |",
+            r.0, r.1[0].torque, r.1[1].torque
+        );
+    }
+}

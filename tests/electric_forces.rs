@@ -141,6 +141,8 @@ fn paper_scene(comm: &Comm, n: usize, ps: &[Particle]) -> ElectricSolution {
 fn symmetric_scenes_give_symmetric_forces(comm: &Comm) {
     let um = 1e-6;
     let w = 150.0 * um;
+    // The discretisation is symmetric; differences come from the solver tolerance
+    // (relative residual 1e-7).
     // Mirror in y = H/2: two equal circles above and below the mid-line.
     let ps = vec![
         circle([0.47 * w, 0.5 * w - 12.0 * um], 6.0 * um, 1e-5),
@@ -150,7 +152,7 @@ fn symmetric_scenes_give_symmetric_forces(comm: &Comm) {
     let (f0, f1) = (s.forces[0].force, s.forces[1].force);
     let sc = norm(f0);
     println!("mirror: {f0:?} {f1:?}");
-    assert!((f0[0] - f1[0]).abs() < 1e-9 * sc && (f0[1] + f1[1]).abs() < 1e-9 * sc);
+    assert!((f0[0] - f1[0]).abs() < 1e-6 * sc && (f0[1] + f1[1]).abs() < 1e-6 * sc);
     assert!(
         f0[1] < 0.0,
         "perpendicular to the field, similar particles repel"
@@ -170,8 +172,8 @@ fn symmetric_scenes_give_symmetric_forces(comm: &Comm) {
         a.force, b.force, a.torque, b.torque
     );
     let sc = norm(a.force);
-    assert!(norm([a.force[0] + b.force[0], a.force[1] + b.force[1]]) < 1e-9 * sc);
-    assert!((a.torque - b.torque).abs() < 1e-9 * a.torque.abs());
+    assert!(norm([a.force[0] + b.force[0], a.force[1] + b.force[1]]) < 1e-6 * sc);
+    assert!((a.torque - b.torque).abs() < 1e-6 * a.torque.abs());
     assert!(a.torque.abs() > 0.0);
 }
 

@@ -9,6 +9,7 @@ use depsim::geometry::{Circle, Ellipse};
 use depsim::grid::{Grid, SlabGrid};
 use depsim::physics::electrostatics::{solve_forces, ElectricOptions, ElectricSolution};
 use depsim::physics::{FluidParams, Particle};
+use electric_common::multipole;
 use electric_common::*;
 use std::f64::consts::PI;
 use std::sync::Arc;
@@ -293,4 +294,58 @@ fn dep_forces() {
     far_pair_follows_dipole_law(comm);
     symmetric_scenes_give_symmetric_forces(comm);
     paper_pair_surface_and_contour_agree(comm);
+    pair_forces_match_the_multipole_reference(comm);
+}
+
+/// Two unequal circles (the 2c geometry, in units of 10 µm, in a 15 x 15 box) in a uniform
+/// field with the unbounded multipole solution imposed on the box sides, so that it is the
+/// exact solution in the box: the IIM forces converge to the multipole forces (an
+/// independent method).
+fn pair_forces_match_the_multipole_reference(comm: &Comm) {
+    let (w, d, th) = (1.0, 2.125 / 15.0, PI / 4.0);
+    let c = [0.5013 * w, 0.4987 * w];
+    let centres = [
+        [c[0] - 0.5 * d * th.cos(), c[1] - 0.5 * d * th.sin()],
+        [c[0] + 0.5 * d * th.cos(), c[1] + 0.5 * d * th.sin()],
+    ];
+    let radii = [0.9 / 15.0, 0.45 / 15.0];
+    let (sf, sp) = (1.0, 0.1);
+    let k = (sp - sf) / (sp + sf);
+    let mp = Arc::new(multipole::Multipole::solve(
+        &centres,
+        &radii,
+        &[k, k],
+        1.0,
+        30,
+    ));
+    let fl = fluid(sf, 1.0);
+    let eps = fl.permittivity();
+    let reference = [mp.force(0, eps), mp.force(1, eps)];
+    let ps = vec![
+        circle(centres[0], radii[0], sp),
+        circle(centres[1], radii[1], sp),
+    ];
+    let mut errs = vec![];
+    for n in [128, 256] {
+        let m2 = mp.clone();
+        let sol = solve_with_data(comm, n, &fl, &ps, Arc::new(move |x| m2.phi(x)));
+        let mut e = [0.0f64; 2];
+        for k in 0..2 {
+            let r = reference[k];
+            let (fs, fc) = (sol.forces[k].force, sol.forces[k].contour_force);
+            let es = norm([fs[0] - r[0], fs[1] - r[1]]) / norm(r);
+            let ec = norm([fc[0] - r[0], fc[1] - r[1]]) / norm(r);
+            println!("multipole n = {n} particle {k}: reference {r:?} surface {fs:?} ({es:.2e}) contour {fc:?} ({ec:.2e})");
+            e[0] = e[0].max(es);
+            e[1] = e[1].max(ec);
+        }
+        errs.push(e);
+    }
+    // Measured at 256: see docs/electric.md.
+    assert!(errs[1][1] < 0.01, "contour forces vs multipole: {errs:?}");
+    assert!(errs[1][0] < 0.02, "surface forces vs multipole: {errs:?}");
+    assert!(
+        errs[1][1] < errs[0][1],
+        "contour error does not decrease: {errs:?}"
+    );
 }

@@ -285,11 +285,51 @@ fn bad_input_is_rejected(comm: &Comm) {
     assert!(m.contains("walls"), "{m}");
 }
 
+/// An ellipse turns its long axis towards the field; the torque matches the induced-dipole
+/// value `τ = −2π ε E0² sin β cos β (α_a − α_b)`, `α_a = (a+b) a b (σ_p−σ_f)/(2(a σ_f + b σ_p))`
+/// (α_b with a and b swapped in the denominator), β the long axis from the field.
+fn ellipse_torque_matches_polarisability(comm: &Comm) {
+    let (a, b, beta) = (0.05, 0.025, 0.5);
+    let fl = fluid(1.0, 1.0);
+    for sp in [0.1, 10.0] {
+        let ps = vec![particle(
+            Arc::new(Ellipse::new(a, b)),
+            [0.5013, 0.4987],
+            beta,
+            sp,
+        )];
+        let sol = solve_uniform(comm, 256, &fl, &ps, 1.0);
+        let aa = (a + b) * a * b * (sp - 1.0) / (2.0 * (a + b * sp));
+        let ab = (a + b) * a * b * (sp - 1.0) / (2.0 * (b + a * sp));
+        let tau = -2.0 * PI * fl.permittivity() * beta.sin() * beta.cos() * (aa - ab);
+        let f = &sol.forces[0];
+        println!(
+            "ellipse sigma_p {sp}: torque surface {:e} contour {:e} dipole {tau:e}",
+            f.torque, f.contour_torque
+        );
+        assert!(
+            f.torque < 0.0 && f.contour_torque < 0.0,
+            "long axis must turn towards the field"
+        );
+        assert!(
+            (f.torque / tau - 1.0).abs() < 0.03,
+            "surface torque {} vs {tau}",
+            f.torque
+        );
+        assert!(
+            (f.contour_torque / tau - 1.0).abs() < 0.03,
+            "contour torque {} vs {tau}",
+            f.contour_torque
+        );
+    }
+}
+
 #[test]
 fn dep_forces() {
     let env = Environment::init().unwrap();
     let comm = env.comm();
     bad_input_is_rejected(comm);
+    ellipse_torque_matches_polarisability(comm);
     single_particle_feels_no_force(comm);
     far_pair_follows_dipole_law(comm);
     symmetric_scenes_give_symmetric_forces(comm);

@@ -35,6 +35,8 @@ pub enum ElectricError {
     Input(String),
     #[error("electric: interface system not converged after {iterations} iterations (relative residual {residual:e})")]
     NotConverged { iterations: usize, residual: f64 },
+    #[error("electric: a multigrid Poisson solve did not reach the relative residual {rtol:e} (round-off floor? raise poisson_rtol)")]
+    PoissonNotConverged { rtol: f64 },
     #[error(transparent)]
     Multigrid(#[from] MultigridError),
     #[error("electric: {0}")]
@@ -48,7 +50,8 @@ pub type BoundaryFunction = Arc<dyn Fn([f64; 2]) -> f64 + Send + Sync>;
 pub struct ElectricOptions {
     /// Relative residual of the interface system.
     pub rtol: f64,
-    /// Relative residual of each Poisson solve.
+    /// Relative residual of each Poisson solve. Round-off bounds what is reachable: about
+    /// `1e-16 N²` for an `N x N` grid (1e-10 at 1024²).
     pub poisson_rtol: f64,
     pub max_iters: usize,
     /// Control-point spacing along each boundary, in cells.

@@ -69,6 +69,11 @@ impl ElectricSolver {
         let b = boundary_rhs(slab, &layout, electric, &opts);
         let mut ub = Field::zeros(layout.clone());
         let rep = mg.solve(comm, &b, &mut ub, &opts.poisson_params());
+        if !rep.converged && rep.rhs_norm > 0.0 {
+            return Err(ElectricError::PoissonNotConverged {
+                rtol: opts.poisson_rtol,
+            });
+        }
         ub.fill_halo(comm);
         Ok(Self {
             slab: slab.clone(),
@@ -92,9 +97,12 @@ impl ElectricSolver {
         &self.boundary_solution
     }
 
-    fn poisson(&self, comm: &Comm, rhs: &Field, u: &mut Field) -> usize {
+    /// Multigrid-FGMRES solve; returns the iterations and sets `failed` when the tolerance
+    /// was not met.
+    fn poisson(&self, comm: &Comm, rhs: &Field, u: &mut Field, failed: &mut bool) -> usize {
         let rep = self.mg.solve(comm, rhs, u, &self.opts.poisson_params());
         u.fill_halo(comm);
+        *failed |= !rep.converged && rep.rhs_norm > 0.0;
         rep.iterations
     }
 
@@ -175,6 +183,7 @@ impl ElectricSolver {
         )?;
         let counts: Vec<usize> = geo.controls.iter().map(|c| c.len()).collect();
         let mut poisson_its = 0;
+        let mut failed = false;
         // Right-hand side −R(0, φ_b).
         let zero = vec![0.0; geo.len()];
         let rb = self.interface_residual(comm, &geo, particles, &zero, &self.boundary_solution);
@@ -186,7 +195,7 @@ impl ElectricSolver {
         let mut x = match self.warm.take() {
             Some((c, q, mut u)) if c == counts => {
                 let r = self.correction_rhs(&geo, &q);
-                poisson_its += self.poisson(comm, &r, &mut u);
+                poisson_its += self.poisson(comm, &r, &mut u, &mut failed);
                 Augmented { q, u: Some(u) }
             }
             _ => Augmented {
@@ -201,8 +210,10 @@ impl ElectricSolver {
             restart: self.opts.max_iters,
         };
         let mut inner = 0usize;
+        let mut inner_failed = false;
         let rep = {
             let inner = &mut inner;
+            let inner_failed = &mut inner_failed;
             let me = &*self;
             let geo = &geo;
             fgmres(
@@ -215,7 +226,7 @@ impl ElectricSolver {
                 |v: &Augmented, z: &mut Augmented| {
                     let r = me.correction_rhs(geo, &v.q);
                     let mut u = Field::zeros(me.layout.clone());
-                    *inner += me.poisson(comm, &r, &mut u);
+                    *inner += me.poisson(comm, &r, &mut u, inner_failed);
                     z.q = v.q.clone();
                     z.u = Some(u);
                 },
@@ -225,6 +236,11 @@ impl ElectricSolver {
             )
         };
         poisson_its += inner;
+        if failed || inner_failed {
+            return Err(ElectricError::PoissonNotConverged {
+                rtol: self.opts.poisson_rtol,
+            });
+        }
         if !rep.converged && rep.rhs_norm > 0.0 {
             return Err(ElectricError::NotConverged {
                 iterations: rep.iterations,

@@ -370,8 +370,7 @@ fn pair_forces_match_the_multipole_reference(comm: &Comm) {
         let m2 = mp.clone();
         let sol = solve_with_data(comm, n, &fl, &ps, Arc::new(move |x| m2.phi(x)));
         let mut e = [0.0f64; 2];
-        for k in 0..2 {
-            let r = reference[k];
+        for (k, &r) in reference.iter().enumerate() {
             let (fs, fc) = (sol.forces[k].force, sol.forces[k].contour_force);
             let es = norm([fs[0] - r[0], fs[1] - r[1]]) / norm(r);
             let ec = norm([fc[0] - r[0], fc[1] - r[1]]) / norm(r);

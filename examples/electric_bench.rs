@@ -57,6 +57,9 @@ fn main() {
         if let Ok(v) = std::env::var("ELECTRIC_RTOL") {
             opts.rtol = v.parse().expect("ELECTRIC_RTOL");
         }
+        if std::env::var("ELECTRIC_EXACT_INNER").is_ok() {
+            opts.inexact = false;
+        }
         if let Ok(v) = std::env::var("ELECTRIC_POISSON_RTOL") {
             opts.poisson_rtol = v.parse().expect("ELECTRIC_POISSON_RTOL");
         }

@@ -58,6 +58,9 @@ pub struct ElectricOptions {
     pub control_spacing: f64,
     /// Compute the contour-integral cross-check.
     pub contour: bool,
+    /// Loosen inner Poisson tolerances as the interface residual falls (inexact Krylov);
+    /// `poisson_rtol` is then the tightest one used.
+    pub inexact: bool,
     /// Verification only: impose `φ = f(x)` on all four sides instead of electrodes and
     /// insulating walls.
     pub exact_boundary: Option<BoundaryFunction>,
@@ -71,6 +74,7 @@ impl std::fmt::Debug for ElectricOptions {
             .field("max_iters", &self.max_iters)
             .field("control_spacing", &self.control_spacing)
             .field("contour", &self.contour)
+            .field("inexact", &self.inexact)
             .field("exact_boundary", &self.exact_boundary.is_some())
             .finish()
     }
@@ -84,6 +88,7 @@ impl Default for ElectricOptions {
             max_iters: 100,
             control_spacing: 1.0,
             contour: true,
+            inexact: true,
             exact_boundary: None,
         }
     }

@@ -2,11 +2,12 @@
 //! state, reused across particle moves.
 
 use super::geometry::{owner_column, validate, InterfaceGeometry};
+use super::schur::fgmres_inexact;
 use super::schur::{Augmented, AugmentedSpace};
 use super::{ElectricError, ElectricOptions};
 use crate::grid::SlabGrid;
 use crate::physics::{ElectricParams, FluidParams, Particle};
-use crate::solvers::krylov::{fgmres, KrylovParams};
+use crate::solvers::krylov::KrylovParams;
 use crate::solvers::multigrid::{Multigrid, YBoundary};
 use decomposition::{Comm, Field, Layout, Stagger};
 use std::sync::Arc;
@@ -99,8 +100,17 @@ impl ElectricSolver {
 
     /// Multigrid-FGMRES solve; returns the iterations and sets `failed` when the tolerance
     /// was not met.
-    fn poisson(&self, comm: &Comm, rhs: &Field, u: &mut Field, failed: &mut bool) -> usize {
-        let rep = self.mg.solve(comm, rhs, u, &self.opts.poisson_params());
+    fn poisson(
+        &self,
+        comm: &Comm,
+        rhs: &Field,
+        u: &mut Field,
+        rtol: f64,
+        failed: &mut bool,
+    ) -> usize {
+        let mut p = self.opts.poisson_params();
+        p.rtol = rtol;
+        let rep = self.mg.solve(comm, rhs, u, &p);
         u.fill_halo(comm);
         *failed |= !rep.converged && rep.rhs_norm > 0.0;
         rep.iterations
@@ -167,6 +177,16 @@ impl ElectricSolver {
         out
     }
 
+    /// Relative tolerance of an inner Poisson solve: `wanted` if inexact solves are on,
+    /// bounded below by `poisson_rtol` and above by 1e-3.
+    fn inner_tolerance(&self, wanted: f64) -> f64 {
+        if self.opts.inexact {
+            wanted.clamp(self.opts.poisson_rtol, 1e-3)
+        } else {
+            self.opts.poisson_rtol
+        }
+    }
+
     /// Solves for the potential with the particles at their current poses; warm-starts
     /// from the previous solve when the control-point counts are unchanged.
     pub fn solve_potential(
@@ -195,7 +215,9 @@ impl ElectricSolver {
         let mut x = match self.warm.take() {
             Some((c, q, mut u)) if c == counts => {
                 let r = self.correction_rhs(&geo, &q);
-                poisson_its += self.poisson(comm, &r, &mut u, &mut failed);
+                // Its error stays in the final potential: hold it below the outer tolerance.
+                let tol = self.inner_tolerance(0.2 * self.opts.rtol);
+                poisson_its += self.poisson(comm, &r, &mut u, tol, &mut failed);
                 Augmented { q, u: Some(u) }
             }
             _ => Augmented {
@@ -216,17 +238,20 @@ impl ElectricSolver {
             let inner_failed = &mut inner_failed;
             let me = &*self;
             let geo = &geo;
-            fgmres(
+            let bnorm = rhs.q.iter().map(|v| v * v).sum::<f64>().sqrt();
+            fgmres_inexact(
                 &AugmentedSpace,
                 |z: &Augmented, w: &mut Augmented| {
                     let u = z.u.as_ref().expect("solution-space vector");
                     w.q = me.interface_residual(comm, geo, particles, &z.q, u);
                     w.u = None;
                 },
-                |v: &Augmented, z: &mut Augmented| {
+                |v: &Augmented, z: &mut Augmented, res: f64| {
                     let r = me.correction_rhs(geo, &v.q);
                     let mut u = Field::zeros(me.layout.clone());
-                    *inner += me.poisson(comm, &r, &mut u, inner_failed);
+                    // Inexact Krylov: step k may leave an error ~ rtol |b| / |r_{k-1}|.
+                    let tol = me.inner_tolerance(0.2 * me.opts.rtol * bnorm / res.max(1e-300));
+                    *inner += me.poisson(comm, &r, &mut u, tol, inner_failed);
                     z.q = v.q.clone();
                     z.u = Some(u);
                 },

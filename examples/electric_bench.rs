@@ -1,5 +1,5 @@
 //! Benchmark of the electric solve on the paper's case 2c-like scene: per grid, the
-//! iterations, seconds, forces (surface and contour), their change per refinement, and the
+//! iterations, seconds (minimum of three runs), forces (surface and contour), their change per refinement, and the
 //! ratio of the electric solve to one plain constant-coefficient multigrid Poisson solve on
 //! the same grid, cold and warm-started after a small particle move.
 //!
@@ -73,40 +73,47 @@ fn main() {
             let [x, y] = grid.cell_center(i as isize, j as isize);
             (x / w * 3.0).sin() * (y / w * 2.0).cos()
         });
-        let mut u = Field::zeros(solver.layout.clone());
-        let t1 = Instant::now();
-        let prep = solver.mg.solve(
-            comm,
-            &f,
-            &mut u,
-            &depsim::solvers::krylov::KrylovParams {
-                rtol: opts.poisson_rtol,
-                atol: 0.0,
-                max_iters: 200,
-                restart: 40,
-            },
-        );
-        let t_poisson = t1.elapsed().as_secs_f64();
+        // Seconds are the minimum over three repetitions (the machine may be shared).
+        let mut t_poisson = f64::INFINITY;
+        let mut prep = None;
+        for _ in 0..3 {
+            let mut u = Field::zeros(solver.layout.clone());
+            let t1 = Instant::now();
+            prep = Some(solver.mg.solve(
+                comm,
+                &f,
+                &mut u,
+                &depsim::solvers::krylov::KrylovParams {
+                    rtol: opts.poisson_rtol,
+                    atol: 0.0,
+                    max_iters: 200,
+                    restart: 40,
+                },
+            ));
+            t_poisson = t_poisson.min(t1.elapsed().as_secs_f64());
+        }
+        let prep = prep.unwrap();
         let t2 = Instant::now();
-        let cold = solver
-            .solve(comm, &fluid, &electric, &place(0.0))
-            .expect("cold");
+        solver.reset();
+        let cold = solver.solve(comm, &fluid, &electric, &place(0.0)).expect("cold");
         let t_cold = t2.elapsed().as_secs_f64();
-        let t3 = Instant::now();
-        let pot_cold = {
+        let (mut t_cold_pot, mut t_warm_pot) = (f64::INFINITY, f64::INFINITY);
+        let (mut pot_cold, mut warm) = (None, None);
+        for _ in 0..3 {
             solver.reset();
-            solver
-                .solve_potential(comm, &place(0.0))
-                .expect("cold potential")
-        };
-        let t_cold_pot = t3.elapsed().as_secs_f64();
-        // Warm: both particles moved by a quarter cell.
-        let _ = solver.solve_potential(comm, &place(0.0)).expect("state");
-        let t4 = Instant::now();
-        let warm = solver
-            .solve_potential(comm, &place(0.25 * grid.h))
-            .expect("warm");
-        let t_warm_pot = t4.elapsed().as_secs_f64();
+            let t3 = Instant::now();
+            pot_cold = Some(solver.solve_potential(comm, &place(0.0)).expect("cold potential"));
+            t_cold_pot = t_cold_pot.min(t3.elapsed().as_secs_f64());
+            // Warm: both particles moved by a quarter cell.
+            let t4 = Instant::now();
+            warm = Some(
+                solver
+                    .solve_potential(comm, &place(0.25 * grid.h))
+                    .expect("warm"),
+            );
+            t_warm_pot = t_warm_pot.min(t4.elapsed().as_secs_f64());
+        }
+        let (pot_cold, warm) = (pot_cold.unwrap(), warm.unwrap());
         rows.push((
             n,
             cold.forces.clone(),

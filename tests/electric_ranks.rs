@@ -1,4 +1,4 @@
-//! 1 vs 2 vs 3 ranks: the electric solve gives bitwise-identical forces, torques, contour
+//! 1 vs 2 vs 3 (and 5) ranks: the electric solve gives bitwise-identical forces, torques, contour
 //! forces and potential sum. Runs the `electric_scene` example under `mpirun`.
 
 use std::path::PathBuf;

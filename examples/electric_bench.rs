@@ -95,14 +95,20 @@ fn main() {
         let prep = prep.unwrap();
         let t2 = Instant::now();
         solver.reset();
-        let cold = solver.solve(comm, &fluid, &electric, &place(0.0)).expect("cold");
+        let cold = solver
+            .solve(comm, &fluid, &electric, &place(0.0))
+            .expect("cold");
         let t_cold = t2.elapsed().as_secs_f64();
         let (mut t_cold_pot, mut t_warm_pot) = (f64::INFINITY, f64::INFINITY);
         let (mut pot_cold, mut warm) = (None, None);
         for _ in 0..3 {
             solver.reset();
             let t3 = Instant::now();
-            pot_cold = Some(solver.solve_potential(comm, &place(0.0)).expect("cold potential"));
+            pot_cold = Some(
+                solver
+                    .solve_potential(comm, &place(0.0))
+                    .expect("cold potential"),
+            );
             t_cold_pot = t_cold_pot.min(t3.elapsed().as_secs_f64());
             // Warm: both particles moved by a quarter cell.
             let t4 = Instant::now();

@@ -58,15 +58,12 @@ fn main() {
     };
     let grid = Grid::new(w, w, cells, cells);
     let slab = SlabGrid::new(grid.clone(), comm, 5).expect("slab");
-    let sol = solve_forces(
-        &slab,
-        comm,
-        &electric,
-        &fluid,
-        &particles,
-        ElectricOptions::default(),
-    )
-    .expect("electric solve");
+    let mut opts = ElectricOptions::default();
+    if let Ok(v) = std::env::var("ELECTRIC_CONTROL_SPACING") {
+        opts.control_spacing = v.parse().expect("ELECTRIC_CONTROL_SPACING");
+    }
+    let sol =
+        solve_forces(&slab, comm, &electric, &fluid, &particles, opts).expect("electric solve");
     let mut report = ForcesReport::new(&grid, &sol);
     report.wall_time_seconds = 0.0;
     let phi_sum = comm.ordered_sum(&sol.potential.column_sums(|v, _, _| v));

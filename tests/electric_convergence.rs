@@ -25,6 +25,7 @@ fn circle_in_uniform_field_converges_at_second_order() {
             e0: 1.0,
         });
         let (mut ephi, mut ef, mut ep, mut its) = (vec![], vec![], vec![], vec![]);
+        let mut egrid = vec![];
         println!("sigma_p/sigma_f = {ratio:e}");
         println!(
             "{:>6} {:>11} {:>11} {:>11} {:>5} {:>8}",
@@ -56,6 +57,28 @@ fn circle_in_uniform_field_converges_at_second_order() {
                 let x = ex.e_inside();
                 b = b.max((m.field_particle[0] - x[0]).hypot(m.field_particle[1] - x[1]));
             }
+            // Grid E (output fields) away from the box walls, both sides of the interface.
+            let mut eg = 0.0f64;
+            for i in sol.potential.owned_x() {
+                for j in 2..n - 2 {
+                    if i < 2 || i >= n - 2 {
+                        continue;
+                    }
+                    let x = grid.cell_center(i as isize, j as isize);
+                    let r = (x[0] - ex.c[0]).hypot(x[1] - ex.c[1]);
+                    let want = if r >= ex.a {
+                        ex.e_fluid(x)
+                    } else {
+                        ex.e_inside()
+                    };
+                    let got = [
+                        sol.field_x[(i as isize, j as isize)],
+                        sol.field_y[(i as isize, j as isize)],
+                    ];
+                    eg = eg.max((got[0] - want[0]).hypot(got[1] - want[1]));
+                }
+            }
+            egrid.push(comm.max(eg));
             let e = comm.max(e);
             println!(
                 "{n:>6} {e:>11.3e} {a:>11.3e} {b:>11.3e} {:>5} {:>8.1}",
@@ -72,7 +95,9 @@ fn circle_in_uniform_field_converges_at_second_order() {
             observed_order(&cells, &ef),
             observed_order(&cells, &ep),
         );
-        println!("orders: phi {o_phi:.2}, E fluid {o_ef:.2}, E particle {o_ep:.2}");
+        let o_eg = observed_order(&cells, &egrid);
+        println!("orders: phi {o_phi:.2}, E fluid {o_ef:.2}, E particle {o_ep:.2}; grid E {egrid:?} order {o_eg:.2}");
+        assert!(o_eg >= 1.5, "ratio {ratio}: grid E order {o_eg}");
         assert!(o_phi >= 1.8, "ratio {ratio}: phi order {o_phi}");
         assert!(o_ef >= 1.5, "ratio {ratio}: fluid-side E order {o_ef}");
         assert!(o_ep >= 1.5, "ratio {ratio}: particle-side E order {o_ep}");

@@ -35,6 +35,13 @@ pub fn validate(slab: &SlabGrid, particles: &[Particle]) -> Result<(), ElectricE
                 p.conductivity
             )));
         }
+        let [cx, cy] = p.pose.center;
+        if !(cx.is_finite() && cy.is_finite() && p.pose.angle.is_finite()) {
+            return Err(ElectricError::Input(format!(
+                "particle {k}: centre and angle must be finite, got ({cx}, {cy}), {}",
+                p.pose.angle
+            )));
+        }
         let w = p.shape.min_half_width();
         if !(w.is_finite() && w >= 1.5 * h) {
             return Err(ElectricError::Input(format!(
@@ -46,7 +53,7 @@ pub fn validate(slab: &SlabGrid, particles: &[Particle]) -> Result<(), ElectricE
         for mk in &m.markers {
             let [x, y] = mk.x;
             let clear = x.min(g.width - x).min(y).min(g.height - y);
-            if clear < 3.0 * h {
+            if clear.is_nan() || clear < 3.0 * h {
                 return Err(ElectricError::Input(format!(
                     "particle {k}: boundary comes within {clear:e} m of the box walls; it must stay 3 grid cells ({:e} m) inside",
                     3.0 * h

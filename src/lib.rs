@@ -6,8 +6,10 @@
 //! physics (electrostatics, Maxwell stress, hydrodynamics, particles) → simulation (scene,
 //! time stepping, outputs). MPI stays inside the `decomposition` crate.
 
+pub mod cli;
 pub mod geometry;
 pub mod grid;
 pub mod operators;
 pub mod physics;
+pub mod simulation;
 pub mod solvers;

@@ -2,8 +2,10 @@
 
 pub mod electrostatics;
 pub mod mst;
+pub mod multipole;
 mod particle;
 mod properties;
+pub mod repulsion;
 
 pub use particle::Particle;
 pub use properties::{ElectricParams, FluidModel, FluidParams, NetFlux, EPSILON_0};

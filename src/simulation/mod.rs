@@ -1,0 +1,17 @@
+//! Simulation: scene files, time stepping, checkpoints and outputs; the top layer.
+//!
+//! It turns a scene file into validated physics inputs ([`scene::Scene`]), steps the coupled
+//! particle problem ([`run`], [`stepper`], [`coupled`]), writes what the user asked for and
+//! talks to the user ([`log`]); the numerics below it never see TOML or a terminal.
+
+pub mod checkpoint;
+pub mod coupled;
+pub mod log;
+pub mod output;
+pub mod run;
+pub mod scene;
+pub mod stepper;
+pub mod summary;
+pub mod trajectory;
+
+pub use scene::{Limits, Scene, SceneError, SceneErrors};

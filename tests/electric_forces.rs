@@ -7,7 +7,9 @@ mod electric_common;
 use decomposition::{Comm, Environment};
 use depsim::geometry::{Circle, Ellipse};
 use depsim::grid::{Grid, SlabGrid};
-use depsim::physics::electrostatics::{solve_forces, ElectricOptions, ElectricSolution};
+use depsim::physics::electrostatics::{
+    solve_forces, ElectricOptions, ElectricSolution, ElectricSolver,
+};
 use depsim::physics::{FluidParams, Particle};
 use electric_common::multipole;
 use electric_common::*;
@@ -324,11 +326,44 @@ fn ellipse_torque_matches_polarisability(comm: &Comm) {
     }
 }
 
+/// A solver restored from a saved warm state repeats the next solve bit for bit.
+fn warm_state_round_trip(comm: &Comm) {
+    let w = 150e-6;
+    let slab = SlabGrid::new(Grid::new(w, w, 96, 96), comm, 5).unwrap();
+    let (fl, el) = (fluid(1e-4, 80.0), electrodes(-0.5, 0.5));
+    let a = vec![
+        circle([70e-6, 72e-6], 9e-6, 1e-5),
+        circle([86e-6, 84e-6], 4.5e-6, 1e-3),
+    ];
+    let mut b = a.clone();
+    b[1].pose.center[0] += 0.3e-6;
+    let mut s1 = ElectricSolver::new(&slab, comm, &el, &fl, ElectricOptions::default()).unwrap();
+    s1.solve(comm, &fl, &el, &a).unwrap();
+    let (c, q, u) = s1.warm_state(comm).unwrap();
+    let next = s1.solve(comm, &fl, &el, &b).unwrap();
+    let mut s2 = ElectricSolver::new(&slab, comm, &el, &fl, ElectricOptions::default()).unwrap();
+    s2.restore_warm_state(comm, c, q, &u).unwrap();
+    let again = s2.solve(comm, &fl, &el, &b).unwrap();
+    for (x, y) in next.forces.iter().zip(&again.forces) {
+        assert_eq!(x.force, y.force);
+        assert_eq!(x.torque, y.torque);
+    }
+    // Warm is cheaper than cold for the same move.
+    let mut s3 = ElectricSolver::new(&slab, comm, &el, &fl, ElectricOptions::default()).unwrap();
+    let cold = s3.solve(comm, &fl, &el, &b).unwrap();
+    println!(
+        "warm {} vs cold {} multigrid iterations",
+        next.poisson_iterations, cold.poisson_iterations
+    );
+    assert!(next.poisson_iterations < cold.poisson_iterations);
+}
+
 #[test]
 fn dep_forces() {
     let env = Environment::init().unwrap();
     let comm = env.comm();
     bad_input_is_rejected(comm);
+    warm_state_round_trip(comm);
     ellipse_torque_matches_polarisability(comm);
     single_particle_feels_no_force(comm);
     far_pair_follows_dipole_law(comm);

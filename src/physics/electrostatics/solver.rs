@@ -93,6 +93,41 @@ impl ElectricSolver {
         self.warm = None;
     }
 
+    /// The warm-start state as global arrays, for checkpoints: control-point counts per
+    /// particle, the flat jump `q`, and the particle-induced potential `φ_q` (x-major, as
+    /// [`Field::gather_global`]). `None` before the first solve. Collective.
+    pub fn warm_state(&self, comm: &Comm) -> Option<(Vec<usize>, Vec<f64>, Vec<f64>)> {
+        self.warm
+            .as_ref()
+            .map(|(c, q, u)| (c.clone(), q.clone(), u.gather_global(comm)))
+    }
+
+    /// Restores a state from [`ElectricSolver::warm_state`], so that a restarted run repeats
+    /// the next solve bit for bit.
+    pub fn restore_warm_state(
+        &mut self,
+        comm: &Comm,
+        counts: Vec<usize>,
+        q: Vec<f64>,
+        potential: &[f64],
+    ) -> Result<(), ElectricError> {
+        let g = &self.slab.grid;
+        if potential.len() != g.nx * g.ny || q.len() != counts.iter().sum::<usize>() {
+            return Err(ElectricError::Input(format!(
+                "warm state: expected {} potential values and {} jumps, got {} and {}",
+                g.nx * g.ny,
+                counts.iter().sum::<usize>(),
+                potential.len(),
+                q.len()
+            )));
+        }
+        let mut u = Field::zeros(self.layout.clone());
+        u.set_owned_from_global(potential);
+        u.fill_halo(comm);
+        self.warm = Some((counts, q, u));
+        Ok(())
+    }
+
     /// Potential of the boundary data alone (no particles).
     pub fn boundary_solution(&self) -> &Field {
         &self.boundary_solution

@@ -80,5 +80,18 @@ fn main() {
             );
         }
         println!("bits phi {:016x}", phi_sum.to_bits());
+        if std::env::var("ELECTRIC_MARKERS").is_ok() {
+            for m in &sol.markers {
+                println!(
+                    "marker {} {} {:e} {:e} {:e} {:e}",
+                    m.particle,
+                    m.index,
+                    m.field_fluid[0],
+                    m.field_fluid[1],
+                    m.traction[0],
+                    m.traction[1]
+                );
+            }
+        }
     }
 }

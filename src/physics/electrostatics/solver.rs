@@ -36,7 +36,7 @@ pub struct ElectricSolver {
     pub opts: ElectricOptions,
     /// Potential of the electrodes (or exact boundary data) alone.
     boundary_solution: Field,
-    /// Boundary values on the x faces (and y faces with exact data), for gradients.
+    /// Warm-start state of the last solve: control-point counts, q and φ_q.
     warm: Option<(Vec<usize>, Vec<f64>, Field)>,
     pub boundary_poisson_iterations: usize,
 }

@@ -9,6 +9,7 @@
 pub mod cli;
 pub mod geometry;
 pub mod grid;
+pub mod operators;
 pub mod physics;
 pub mod simulation;
 pub mod solvers;

@@ -10,8 +10,8 @@ use depsim::grid::{Grid, SlabGrid};
 use depsim::physics::electrostatics::{
     solve_forces, ElectricOptions, ElectricSolution, ElectricSolver,
 };
+use depsim::physics::multipole::{Cylinder, MultipoleSolution};
 use depsim::physics::{FluidParams, Particle};
-use electric_common::multipole;
 use electric_common::*;
 use std::f64::consts::PI;
 use std::sync::Arc;
@@ -385,17 +385,20 @@ fn pair_forces_match_the_multipole_reference(comm: &Comm) {
     ];
     let radii = [0.9 / 15.0, 0.45 / 15.0];
     let (sf, sp) = (1.0, 0.1);
-    let k = (sp - sf) / (sp + sf);
-    let mp = Arc::new(multipole::Multipole::solve(
-        &centres,
-        &radii,
-        &[k, k],
-        1.0,
-        30,
-    ));
+    let cylinders: Vec<Cylinder> = (0..2)
+        .map(|i| Cylinder {
+            center: centres[i],
+            radius: radii[i],
+            conductivity: sp,
+        })
+        .collect();
+    let mp = Arc::new(MultipoleSolution::solve(&cylinders, sf, [1.0, 0.0], 30));
     let fl = fluid(sf, 1.0);
     let eps = fl.permittivity();
-    let reference = [mp.force(0, eps), mp.force(1, eps)];
+    let reference = [
+        mp.force_torque(0, eps, 512).0,
+        mp.force_torque(1, eps, 512).0,
+    ];
     let ps = vec![
         circle(centres[0], radii[0], sp),
         circle(centres[1], radii[1], sp),
@@ -403,7 +406,7 @@ fn pair_forces_match_the_multipole_reference(comm: &Comm) {
     let mut errs = vec![];
     for n in [128, 256] {
         let m2 = mp.clone();
-        let sol = solve_with_data(comm, n, &fl, &ps, Arc::new(move |x| m2.phi(x)));
+        let sol = solve_with_data(comm, n, &fl, &ps, Arc::new(move |x| m2.potential(x)));
         let mut e = [0.0f64; 2];
         for (k, &r) in reference.iter().enumerate() {
             let (fs, fc) = (sol.forces[k].force, sol.forces[k].contour_force);

@@ -2,8 +2,6 @@
 //! parameters, particles and observed orders.
 #![allow(dead_code)]
 
-pub mod multipole;
-
 use depsim::geometry::{Circle, Pose, Shape};
 use depsim::physics::{ElectricParams, FluidModel, FluidParams, NetFlux, Particle};
 use std::sync::Arc;

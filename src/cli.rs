@@ -298,13 +298,48 @@ pub fn run(
     Err(not_available("run", what, Some(scene)))
 }
 
-/// `depsim forces`: electrostatics only.
-pub fn forces(scene: &Scene, _env: &Environment, _json: bool) -> Result<(), Failure> {
-    Err(not_available(
-        "forces",
-        "the electrostatic force evaluation",
-        Some(scene),
-    ))
+/// `depsim forces`: electrostatics only; JSON or a table on stdout.
+pub fn forces(scene: &Scene, env: &Environment, json: bool) -> Result<(), Failure> {
+    let report =
+        crate::simulation::commands::forces::forces(scene, env.comm()).map_err(Failure::Failed)?;
+    if env.comm().is_root() {
+        let mut out = std::io::stdout();
+        if json {
+            let text =
+                serde_json::to_string_pretty(&report).map_err(|e| Failure::Failed(Box::new(e)))?;
+            let _ = writeln!(out, "{text}");
+        } else {
+            let g = &report.grid;
+            let _ = writeln!(
+                out,
+                "grid {} x {}, h = {:.4} µm; {} interface / {} Poisson iterations, residual {:.1e}, {:.3} s",
+                g.cells[0],
+                g.cells[1],
+                g.spacing * 1e6,
+                report.interface_iterations,
+                report.poisson_iterations,
+                report.relative_residual,
+                report.wall_time_seconds
+            );
+            let _ = writeln!(
+                out,
+                "particle  force_x (N/m)  force_y (N/m)  torque (N m/m)  surface_x      surface_y"
+            );
+            for p in &report.particles {
+                let _ = writeln!(
+                    out,
+                    "{:8}  {:+.6e}  {:+.6e}  {:+.6e}   {:+.6e}  {:+.6e}",
+                    p.index,
+                    p.force[0],
+                    p.force[1],
+                    p.torque,
+                    p.surface_force[0],
+                    p.surface_force[1]
+                );
+            }
+        }
+    }
+    Ok(())
 }
 
 /// `depsim velocities`: one coupled electric + fluid evaluation.

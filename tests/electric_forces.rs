@@ -121,9 +121,13 @@ fn far_pair_follows_dipole_law(comm: &Comm) {
             errs < 0.35,
             "theta {th}: surface force {fs:?} vs dipole {d:?}"
         );
-        // Particle 1 feels the opposite force (the exact data make the box neutral).
+        // Particle 1 feels the opposite dipole force (the exact data make the box neutral),
+        // to the same tolerance as particle 2.
         let f1 = sol.forces[0].contour_force;
-        assert!(norm([f1[0] + f[0], f1[1] + f[1]]) < 0.1 * norm(d));
+        assert!(
+            norm([f1[0] + d[0], f1[1] + d[1]]) < 0.1 * norm(d),
+            "theta {th}: reaction {f1:?} vs dipole {d:?}"
+        );
     }
 }
 

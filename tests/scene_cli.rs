@@ -106,7 +106,6 @@ fn unavailable_computations_say_so_and_exit_3() {
     for args in [
         vec!["run"],
         vec!["run", &scene],
-        vec!["forces", &scene, "--json"],
         vec!["velocities", &scene],
         vec!["bench"],
         vec!["bench", "electric"],

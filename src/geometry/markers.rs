@@ -39,10 +39,13 @@ impl MarkerSet {
         Self { markers }
     }
 
-    /// Markers about `spacing` apart in arc length (at least 16).
+    /// Markers about `spacing` apart in arc length (at least 16, see [`symmetric_count`]).
     pub fn with_spacing(shape: &dyn Shape, pose: &Pose, spacing: f64) -> Self {
-        let n = ((shape.perimeter() / spacing).ceil() as usize).max(16);
-        Self::uniform(shape, pose, n)
+        Self::uniform(
+            shape,
+            pose,
+            symmetric_count(shape.perimeter() / spacing, 16),
+        )
     }
 
     pub fn len(&self) -> usize {
@@ -52,4 +55,12 @@ impl MarkerSet {
     pub fn is_empty(&self) -> bool {
         self.markers.is_empty()
     }
+}
+
+/// Number of equally spaced parameter points for about `n` (at least `min`), rounded up to a
+/// multiple of 4: then `t → −t`, `t → π − t` and `t → t + π` map the point set onto itself, so
+/// a scene that is mirror- or point-symmetric is discretised symmetrically too (circles and
+/// ellipses are parametrised symmetrically about their axes).
+pub fn symmetric_count(n: f64, min: usize) -> usize {
+    (n.ceil() as usize).max(min).next_multiple_of(4)
 }

@@ -13,7 +13,7 @@ mod pose;
 pub use circle::Circle;
 pub use ellipse::Ellipse;
 pub use gap::{contact, Contact};
-pub use markers::{Marker, MarkerSet};
+pub use markers::{symmetric_count, Marker, MarkerSet};
 pub use pose::Pose;
 
 /// A 2D point or vector, metres.

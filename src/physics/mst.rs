@@ -152,7 +152,7 @@ pub fn contour_forces(
     for (k, p) in particles.iter().enumerate() {
         let d = delta[k];
         let len = p.shape.perimeter() + std::f64::consts::TAU * d;
-        let n = ((2.0 * len / h).ceil() as usize).max(64);
+        let n = crate::geometry::symmetric_count(2.0 * len / h, 64);
         let dt = std::f64::consts::TAU / n as f64;
         for m in 0..n {
             let t = m as f64 * dt;

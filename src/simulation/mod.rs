@@ -5,7 +5,9 @@
 //! talks to the user ([`log`]); the numerics below it never see TOML or a terminal.
 
 pub mod checkpoint;
+pub mod commands;
 pub mod coupled;
+pub mod electric_forces;
 pub mod log;
 pub mod output;
 pub mod run;

@@ -121,7 +121,7 @@ impl InterfaceGeometry {
         let mut offsets = vec![0];
         let mut fits = Vec::new();
         for (k, p) in particles.iter().enumerate() {
-            let n = ((p.shape.perimeter() / (spacing * h)).ceil() as usize).max(16);
+            let n = crate::geometry::symmetric_count(p.shape.perimeter() / (spacing * h), 16);
             let c = ControlPoints::new(p.shape.as_ref(), &p.pose, n);
             let zero = vec![0.0; n];
             for m in 0..n {

@@ -15,10 +15,12 @@ pub struct GridReport {
 #[derive(Debug, Clone, serde::Serialize)]
 pub struct ParticleReport {
     pub index: usize,
-    /// N/m.
+    /// DEP force, N/m: the fluid-contour integral (the more accurate, docs/electric.md).
     pub force: [f64; 2],
-    /// N m/m.
+    /// DEP torque, N m/m: the surface integral.
     pub torque: f64,
+    /// The force by the surface integral on the boundary markers, N/m.
+    pub surface_force: [f64; 2],
     /// Cross-check by a fluid contour integral, N/m and N m/m.
     pub contour_force: [f64; 2],
     pub contour_torque: f64,
@@ -50,8 +52,9 @@ impl ForcesReport {
                 .enumerate()
                 .map(|(index, f)| ParticleReport {
                     index,
-                    force: f.force,
+                    force: f.dep_force(),
                     torque: f.torque,
+                    surface_force: f.force,
                     contour_force: f.contour_force,
                     contour_torque: f.contour_torque,
                     contour_offset: f.contour_offset,

@@ -30,10 +30,9 @@ pub const DEFAULT_SCENE: &str = include_str!("../../../inputs/default.toml");
 /// Name under which the embedded default scene reports problems.
 pub const DEFAULT_SOURCE: &str = "<default scene>";
 
-/// Fewest grid columns a rank may own unless the caller asks otherwise: the 4-point delta
-/// kernel and the IIM stencils reach two cells, so a slab should be at least that wide on
-/// both sides of its interior.
-pub const MIN_COLUMNS_PER_RANK: usize = 4;
+/// Fewest grid columns a rank may own: the IIM's widest stencil and interpolation reach
+/// (the electric solver's ghost width) must fit inside one neighbouring slab.
+pub const MIN_COLUMNS_PER_RANK: usize = crate::physics::electrostatics::GHOST;
 
 /// What the scene is validated against besides itself: the run's rank count.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -300,7 +300,7 @@ fn solver(c: &mut Checker, s: Option<&RawSolver>) -> Option<SolverParams> {
             None
         }
     };
-    let et = tolerance(c, "solver.electric_tolerance", s.electric_tolerance, 1e-10);
+    let et = tolerance(c, "solver.electric_tolerance", s.electric_tolerance, 1e-7);
     let ft = tolerance(c, "solver.fluid_tolerance", s.fluid_tolerance, 1e-8);
     let it = match s.max_iterations.unwrap_or(500) {
         n if n > 0 => Some(n as usize),

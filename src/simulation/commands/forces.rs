@@ -1,0 +1,194 @@
+//! `depsim forces SCENE [--json]`: electrostatics only (no fluid solver is built): the DEP
+//! force and torque on every particle, and, as the scene's `[output]` asks, an HDF5 file of
+//! φ, E, |E| and the boundary markers with their tractions (`forces.h5`) and a picture of
+//! |E| with the particle outlines and traction arrows (`forces.png`).
+
+use super::{electric_options, slab_grid};
+use crate::physics::electrostatics::{ElectricSolution, ForcesReport};
+use crate::simulation::electric_forces::ElectricForces;
+use crate::simulation::output::{
+    plot_cell_field, write_snapshot, Arrow, FieldData, FieldPlot, MarkerData, MarkerQuantity,
+    Outline, ParticleRecord, RunInfo, Snapshot,
+};
+use crate::simulation::scene::Scene;
+use crate::simulation::stepper::{BodyState, Evaluation};
+use decomposition::Comm;
+
+/// Solves once and writes what the scene asks for; returns the report (same on all ranks).
+pub fn forces(
+    scene: &Scene,
+    comm: &Comm,
+) -> Result<ForcesReport, Box<dyn std::error::Error + Send + Sync>> {
+    let slab = slab_grid(scene, comm)?;
+    let mut electric = ElectricForces::new(
+        comm,
+        &slab,
+        scene.electric,
+        scene.fluid,
+        electric_options(scene),
+    )?;
+    let sol = electric.solve(&scene.particles)?;
+    let report = ForcesReport::new(&scene.grid, sol);
+    let dir = &scene.output.directory;
+    if scene.output.fields || scene.output.png {
+        if comm.is_root() {
+            std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+        }
+        comm.barrier();
+    }
+    if scene.output.fields {
+        write_fields(scene, comm, sol, &dir.join("forces.h5"))?;
+    }
+    if scene.output.png {
+        draw(scene, comm, sol, &dir.join("forces.png"))?;
+    }
+    Ok(report)
+}
+
+fn write_fields(
+    scene: &Scene,
+    comm: &Comm,
+    sol: &ElectricSolution,
+    path: &std::path::Path,
+) -> Result<(), Box<dyn std::error::Error + Send + Sync>> {
+    let fields = [
+        FieldData::new("phi", "V", &sol.potential),
+        FieldData::new("E_x", "V/m", &sol.field_x),
+        FieldData::new("E_y", "V/m", &sol.field_y),
+        FieldData::new("E_magnitude", "V/m", &sol.field_magnitude),
+    ];
+    let states: Vec<BodyState> = scene
+        .particles
+        .iter()
+        .map(|p| BodyState {
+            center: p.pose.center,
+            angle: p.pose.angle,
+        })
+        .collect();
+    let evals: Vec<Evaluation> = sol
+        .forces
+        .iter()
+        .map(|f| Evaluation {
+            force: f.dep_force(),
+            torque: f.torque,
+            ..Default::default()
+        })
+        .collect();
+    let particles = ParticleRecord::all(&states, &evals);
+    // Markers are replicated: rank 0 hands them all to the (sorting, gathering) writer.
+    let mine: &[_] = if comm.is_root() { &sol.markers } else { &[] };
+    let ids: Vec<u64> = mine
+        .iter()
+        .map(|m| ((m.particle as u64) << 32) | m.index as u64)
+        .collect();
+    let flat = |f: &dyn Fn(&crate::physics::mst::MarkerRecord) -> [f64; 2]| -> Vec<f64> {
+        mine.iter().flat_map(f).collect()
+    };
+    let positions = flat(&|m| m.position);
+    let normals = flat(&|m| m.normal);
+    let traction = flat(&|m| m.traction);
+    let e_fluid = flat(&|m| m.field_fluid);
+    let e_particle = flat(&|m| m.field_particle);
+    let particle: Vec<f64> = mine.iter().map(|m| m.particle as f64).collect();
+    let weight: Vec<f64> = mine.iter().map(|m| m.weight).collect();
+    let q = |name, unit, components, values| MarkerQuantity {
+        name,
+        unit,
+        components,
+        values,
+    };
+    let markers = MarkerData {
+        ids: &ids,
+        positions: &positions,
+        quantities: vec![
+            q("particle", "1", 1, &particle),
+            q("normal", "1", 2, &normals),
+            q("weight", "m", 1, &weight),
+            q("traction", "N/m^2", 2, &traction),
+            q("E_fluid", "V/m", 2, &e_fluid),
+            q("E_particle", "V/m", 2, &e_particle),
+        ],
+    };
+    let snap = Snapshot {
+        time: 0.0,
+        step: 0,
+        fields: &fields,
+        particles: &particles,
+        markers: Some(&markers),
+    };
+    write_snapshot(
+        comm,
+        path,
+        &scene.grid,
+        &RunInfo::new(scene.text.clone()),
+        &snap,
+    )?;
+    Ok(())
+}
+
+fn draw(
+    scene: &Scene,
+    comm: &Comm,
+    sol: &ElectricSolution,
+    path: &std::path::Path,
+) -> Result<(), Box<dyn std::error::Error + Send + Sync>> {
+    let outlines: Vec<Outline> = scene.particles.iter().map(Outline::of_particle).collect();
+    // Every fourth marker's traction, from rank 0 (markers are replicated).
+    let arrows: Vec<Arrow> = if comm.is_root() {
+        sol.markers
+            .iter()
+            .step_by(4)
+            .map(|m| Arrow {
+                at: m.position,
+                vector: m.traction,
+            })
+            .collect()
+    } else {
+        Vec::new()
+    };
+    let style = FieldPlot {
+        title: "|E| and Maxwell-stress traction",
+        label: "|E| (V/m)",
+        outlines: &outlines,
+        view: Some(view(scene)),
+        ..FieldPlot::default()
+    };
+    plot_cell_field(
+        comm,
+        path,
+        &scene.grid,
+        &sol.field_magnitude,
+        &arrows,
+        &style,
+    )?;
+    Ok(())
+}
+
+/// A square view on the particles with a margin of their largest size, inside the domain.
+fn view(scene: &Scene) -> [f64; 4] {
+    let g = &scene.grid;
+    let r = scene
+        .particles
+        .iter()
+        .map(|p| p.shape.bounding_radius())
+        .fold(0.0, f64::max);
+    let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
+    for p in &scene.particles {
+        let (c, b) = (p.pose.center, p.shape.bounding_radius());
+        (x0, x1, y0, y1) = (
+            x0.min(c[0] - b),
+            x1.max(c[0] + b),
+            y0.min(c[1] - b),
+            y1.max(c[1] + b),
+        );
+    }
+    let half = 0.5 * (x1 - x0).max(y1 - y0) + 2.0 * r;
+    let (cx, cy) = (0.5 * (x0 + x1), 0.5 * (y0 + y1));
+    let clamp = |c: f64, len: f64| {
+        let half = half.min(0.5 * len);
+        let lo = (c - half).clamp(0.0, len - 2.0 * half);
+        [lo, lo + 2.0 * half]
+    };
+    let ([a, b], [c, d]) = (clamp(cx, g.width), clamp(cy, g.height));
+    [a, b, c, d]
+}

@@ -1,0 +1,86 @@
+//! The electric solver as the time stepper's [`ForceSolver`]: one warm-started IIM solve
+//! per evaluation, the DEP force from the fluid-contour Maxwell-stress integral and the torque
+//! from the surface integral (the more accurate of each, `docs/electric.md`). The last
+//! solution is kept for the field outputs.
+
+use super::coupled::{ForceSolver, SavedArray};
+use crate::geometry::Vec2;
+use crate::grid::SlabGrid;
+use crate::physics::electrostatics::{
+    ElectricError, ElectricOptions, ElectricSolution, ElectricSolver,
+};
+use crate::physics::{ElectricParams, FluidParams, Particle};
+use decomposition::Comm;
+
+pub struct ElectricForces<'c> {
+    comm: &'c Comm,
+    solver: ElectricSolver,
+    electric: ElectricParams,
+    fluid: FluidParams,
+    /// The most recent solution (fields, markers, iterations).
+    pub last: Option<ElectricSolution>,
+}
+
+impl<'c> ElectricForces<'c> {
+    pub fn new(
+        comm: &'c Comm,
+        slab: &SlabGrid,
+        electric: ElectricParams,
+        fluid: FluidParams,
+        opts: ElectricOptions,
+    ) -> Result<Self, ElectricError> {
+        let solver = ElectricSolver::new(slab, comm, &electric, &fluid, opts)?;
+        Ok(Self {
+            comm,
+            solver,
+            electric,
+            fluid,
+            last: None,
+        })
+    }
+
+    /// Solves with the particles where they are and keeps the solution.
+    pub fn solve(&mut self, particles: &[Particle]) -> Result<&ElectricSolution, ElectricError> {
+        let sol = self
+            .solver
+            .solve(self.comm, &self.fluid, &self.electric, particles)?;
+        Ok(self.last.insert(sol))
+    }
+}
+
+impl ForceSolver for ElectricForces<'_> {
+    fn forces(&mut self, particles: &[Particle]) -> Result<Vec<(Vec2, f64)>, String> {
+        let sol = self.solve(particles).map_err(|e| e.to_string())?;
+        Ok(sol
+            .forces
+            .iter()
+            .map(|f| (f.dep_force(), f.torque))
+            .collect())
+    }
+
+    fn save(&self) -> Vec<SavedArray> {
+        match self.solver.warm_state(self.comm) {
+            Some((counts, q, phi)) => vec![
+                ("counts".into(), counts.iter().map(|&c| c as f64).collect()),
+                ("q".into(), q),
+                ("phi".into(), phi),
+            ],
+            None => Vec::new(),
+        }
+    }
+
+    fn restore(&mut self, arrays: &[SavedArray]) -> Result<(), String> {
+        let get = |n: &str| arrays.iter().find(|(k, _)| k == n).map(|(_, a)| a.clone());
+        match (get("counts"), get("q"), get("phi")) {
+            (Some(c), Some(q), Some(phi)) => self
+                .solver
+                .restore_warm_state(self.comm, c.iter().map(|&v| v as usize).collect(), q, &phi)
+                .map_err(|e| e.to_string()),
+            (None, None, None) => {
+                self.solver.reset();
+                Ok(())
+            }
+            _ => Err("checkpoint holds an incomplete electric warm state".into()),
+        }
+    }
+}

@@ -8,5 +8,6 @@
 
 pub mod geometry;
 pub mod grid;
+pub mod operators;
 pub mod physics;
 pub mod solvers;

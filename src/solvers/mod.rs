@@ -2,3 +2,4 @@
 //! rigid-body constraint solve).
 
 pub mod krylov;
+pub mod stokes;

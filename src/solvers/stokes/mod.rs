@@ -1,0 +1,237 @@
+//! Steady Stokes on the MAC grid: FGMRES on the symmetric saddle-point system (see [`mac`])
+//! with the projection preconditioner of Griffith (J. Comput. Phys. 228, 2009) and Cai,
+//! Nonaka, Bell, Griffith & Donev (SIAM J. Sci. Comput. 36, 2014), in its steady form:
+//!
+//! ```text
+//!   ũ = (−Δ)⁻¹ r_u            one line-multigrid V-cycle per component
+//!   d = r_p + D ũ
+//!   φ = (D G)⁻¹ d             one V-cycle on the Neumann pressure Laplacian
+//!   u = ũ − G φ,  p = −d       (p = −μ L_p φ with μ = 1)
+//! ```
+//!
+//! Everything is in grid units (`h = 1`, `μ = 1`): a physical body force `f` (N/m³) maps to
+//! `f h²/μ`, and the solution to `u_phys = u μ⁻¹ (h²/μ … )` — see [`StokesSolver::solve`].
+//! `NetFlux::Zero` adds the exact discrete plane-Poiseuille solution (a uniform pressure
+//! gradient) that cancels the mean x-flux. Dot products go through
+//! [`Comm::ordered_sum`], so iterates are bitwise the same on any rank count.
+
+pub mod line_mg;
+pub mod mac;
+
+use crate::grid::SlabGrid;
+use crate::physics::NetFlux;
+use crate::solvers::krylov::{fgmres, KrylovParams, KrylovReport, Space};
+use decomposition::{Comm, DecompositionError, Field, Stagger};
+use line_mg::{ColumnBc, LineMultigrid};
+
+/// Ghost width of the MAC fields: the 4-point delta kernel's reach.
+pub const GHOST: usize = 2;
+
+/// Velocity and pressure on the MAC grid.
+#[derive(Debug, Clone)]
+pub struct StokesVec {
+    pub u: Field,
+    pub v: Field,
+    pub p: Field,
+}
+
+/// [`Space`] of [`StokesVec`]: per-column partial sums added in global column order.
+pub struct StokesSpace<'a> {
+    pub comm: &'a Comm,
+}
+
+impl Space<StokesVec> for StokesSpace<'_> {
+    fn dot(&self, a: &StokesVec, b: &StokesVec) -> f64 {
+        let mut parts = Vec::new();
+        for (fa, fb) in [(&a.u, &b.u), (&a.v, &b.v), (&a.p, &b.p)] {
+            let (g, ny) = (fa.layout().ghost, fa.ny());
+            let cols: Vec<f64> = fa
+                .owned_x()
+                .map(|i| {
+                    let (x, y) = (
+                        &fa.column(i as isize)[g..g + ny],
+                        &fb.column(i as isize)[g..g + ny],
+                    );
+                    x.iter().zip(y).fold(0.0, |s, (p, q)| s + p * q)
+                })
+                .collect();
+            parts.push(cols);
+        }
+        let per_col: Vec<f64> = (0..parts[0].len())
+            .map(|k| parts[0][k] + parts[1][k] + parts[2][k])
+            .collect();
+        self.comm.ordered_sum(&per_col)
+    }
+    fn axpy(&self, alpha: f64, x: &StokesVec, y: &mut StokesVec) {
+        for (fy, fx) in [(&mut y.u, &x.u), (&mut y.v, &x.v), (&mut y.p, &x.p)] {
+            fy.raw_mut()
+                .iter_mut()
+                .zip(fx.raw())
+                .for_each(|(a, b)| *a += alpha * b);
+        }
+    }
+    fn scale(&self, alpha: f64, x: &mut StokesVec) {
+        for f in [&mut x.u, &mut x.v, &mut x.p] {
+            f.raw_mut().iter_mut().for_each(|a| *a *= alpha);
+        }
+    }
+    fn zeros_like(&self, like: &StokesVec) -> StokesVec {
+        StokesVec {
+            u: Field::zeros(like.u.layout().clone()),
+            v: Field::zeros(like.v.layout().clone()),
+            p: Field::zeros(like.p.layout().clone()),
+        }
+    }
+}
+
+/// Outcome of one Stokes solve.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StokesReport {
+    pub krylov: KrylovReport,
+    /// Uniform body force (grid units) standing in for the mean pressure gradient that holds
+    /// the x-flux at zero (`NetFlux::Zero`); 0 otherwise.
+    pub mean_body_force: f64,
+}
+
+/// A reusable Stokes solver on one slab grid.
+#[derive(Debug)]
+pub struct StokesSolver {
+    mg_u: LineMultigrid,
+    mg_v: LineMultigrid,
+    mg_p: LineMultigrid,
+    poiseuille: Vec<f64>,
+    pub net_flux: NetFlux,
+    pub params: KrylovParams,
+    zero: StokesVec,
+}
+
+impl StokesSolver {
+    pub fn new(slab: &SlabGrid, net_flux: NetFlux) -> Result<Self, DecompositionError> {
+        let lu = slab.layout(Stagger::FaceX, GHOST, true)?;
+        let lv = slab.layout(Stagger::FaceY, GHOST, true)?;
+        let lp = slab.layout(Stagger::Cell, GHOST, true)?;
+        let zero = StokesVec {
+            u: Field::zeros(lu.clone()),
+            v: Field::zeros(lv.clone()),
+            p: Field::zeros(lp.clone()),
+        };
+        Ok(Self {
+            mg_u: LineMultigrid::new(lu, ColumnBc::DirichletHalf, 0.0),
+            mg_v: LineMultigrid::new(lv, ColumnBc::DirichletNode, 0.0),
+            mg_p: LineMultigrid::new(lp, ColumnBc::Neumann, 0.0),
+            poiseuille: mac::poiseuille_profile(slab.grid.ny),
+            net_flux,
+            params: KrylovParams {
+                rtol: 1e-10,
+                atol: 0.0,
+                max_iters: 200,
+                restart: 60,
+            },
+            zero,
+        })
+    }
+
+    /// A zero state shaped for this solver.
+    pub fn zeros(&self) -> StokesVec {
+        self.zero.clone()
+    }
+
+    /// `y = A x` for the saddle-point operator.
+    pub fn apply(&self, comm: &Comm, x: &StokesVec, y: &mut StokesVec) {
+        apply_operator(comm, x, y);
+    }
+
+    /// Solves `−Δu + ∇p = f`, `−∇·u = 0` in grid units; `x` holds the warm start and gets
+    /// the solution (pressure with zero mean). For a physical force density `f` (N/m³) pass
+    /// `f h²/μ`: then `u` is in m/s and `p μ/h` is in Pa.
+    pub fn solve(
+        &mut self,
+        comm: &Comm,
+        fu: &Field,
+        fv: &Field,
+        x: &mut StokesVec,
+    ) -> StokesReport {
+        let mut b = self.zeros();
+        b.u.raw_mut().copy_from_slice(fu.raw());
+        b.v.raw_mut().copy_from_slice(fv.raw());
+        zero_wall_rows(&mut b.v);
+        zero_wall_rows(&mut x.v);
+        let space = StokesSpace { comm };
+        let (mg_u, mg_v, mg_p) = (&mut self.mg_u, &mut self.mg_v, &mut self.mg_p);
+        let krylov = fgmres(
+            &space,
+            |v, w| apply_operator(comm, v, w),
+            |r, z| precondition(comm, mg_u, mg_v, mg_p, r, z),
+            &b,
+            x,
+            &self.params,
+        );
+        let pm = mac::mean(comm, &x.p);
+        x.p.raw_mut().iter_mut().for_each(|v| *v -= pm);
+        let mut beta = 0.0;
+        if self.net_flux == NetFlux::Zero {
+            let q = mac::mean_flux(comm, &x.u);
+            let q0: f64 = self.poiseuille.iter().sum();
+            beta = -q / q0;
+            for i in x.u.owned_x() {
+                let col = x.u.column_mut(i as isize);
+                for (j, p0) in self.poiseuille.iter().enumerate() {
+                    col[GHOST + j] += beta * p0;
+                }
+            }
+        }
+        StokesReport {
+            krylov,
+            mean_body_force: beta,
+        }
+    }
+}
+
+/// `y = A x` (copies x to fill its halos).
+fn apply_operator(comm: &Comm, x: &StokesVec, y: &mut StokesVec) {
+    let mut x = x.clone();
+    x.u.fill_halo(comm);
+    x.v.fill_halo(comm);
+    x.p.fill_halo(comm);
+    mac::apply_neg_laplacian(ColumnBc::DirichletHalf, &x.u, &mut y.u);
+    mac::apply_neg_laplacian(ColumnBc::DirichletNode, &x.v, &mut y.v);
+    mac::add_gradient(&x.p, &mut y.u, &mut y.v, 1.0);
+    mac::divergence(&x.u, &x.v, &mut y.p);
+    y.p.raw_mut().iter_mut().for_each(|d| *d = -*d);
+}
+
+/// The projection preconditioner `z ≈ A⁻¹ r`.
+fn precondition(
+    comm: &Comm,
+    mg_u: &mut LineMultigrid,
+    mg_v: &mut LineMultigrid,
+    mg_p: &mut LineMultigrid,
+    r: &StokesVec,
+    z: &mut StokesVec,
+) {
+    z.u.fill(0.0);
+    z.v.fill(0.0);
+    mg_u.vcycle(comm, &r.u, &mut z.u);
+    mg_v.vcycle(comm, &r.v, &mut z.v);
+    z.u.fill_halo(comm);
+    let mut minus_d = Field::zeros(r.p.layout().clone());
+    mac::divergence(&z.u, &z.v, &mut minus_d);
+    for (dv, rv) in minus_d.raw_mut().iter_mut().zip(r.p.raw()) {
+        *dv = -(*dv + rv);
+    }
+    let mut phi = Field::zeros(r.p.layout().clone());
+    mg_p.vcycle(comm, &minus_d, &mut phi);
+    phi.fill_halo(comm);
+    mac::add_gradient(&phi, &mut z.u, &mut z.v, -1.0);
+    z.p.raw_mut().copy_from_slice(minus_d.raw());
+}
+
+/// Wall rows of v (j = 0 and j = ny) are fixed at zero.
+pub fn zero_wall_rows(v: &mut Field) {
+    let (g, ny) = (v.layout().ghost, v.ny());
+    for i in v.owned_x() {
+        let c = v.column_mut(i as isize);
+        c[g] = 0.0;
+        c[g + ny - 1] = 0.0;
+    }
+}

@@ -1,0 +1,79 @@
+//! MAC Stokes solver: a discrete manufactured solution is recovered to the solver tolerance
+//! with an iteration count that does not grow with the grid; the line multigrid converges at
+//! a grid-independent rate.
+
+use decomposition::{Environment, Field, Stagger};
+use depsim::grid::{Grid, SlabGrid};
+use depsim::physics::NetFlux;
+use depsim::solvers::stokes::line_mg::{ColumnBc, LineMultigrid};
+use depsim::solvers::stokes::{StokesSolver, GHOST};
+use std::f64::consts::TAU;
+
+fn manufactured(comm: &decomposition::Comm, nx: usize, ny: usize) -> (usize, f64) {
+    let grid = Grid::new(2.0, 1.0, nx, ny);
+    let slab = SlabGrid::new(grid, comm, GHOST).unwrap();
+    let mut solver = StokesSolver::new(&slab, NetFlux::Free).unwrap();
+    // Discrete stream function on nodes, zero on both walls: (u, v) is exactly div-free.
+    let psi = |i: usize, j: usize| {
+        let (x, y) = (i as f64 / nx as f64, j as f64 / ny as f64);
+        (TAU * x).sin() * (std::f64::consts::PI * y).sin().powi(2) * (1.0 + y)
+    };
+    let mut exact = solver.zeros();
+    exact.u = Field::from_fn(exact.u.layout().clone(), |i, j| psi(i, j + 1) - psi(i, j));
+    exact.v = Field::from_fn(exact.v.layout().clone(), |i, j| {
+        -(psi((i + 1) % nx, j) - psi(i, j))
+    });
+    exact.p = Field::from_fn(exact.p.layout().clone(), |i, j| {
+        let (x, y) = ((i as f64 + 0.5) / nx as f64, (j as f64 + 0.5) / ny as f64);
+        (TAU * x).cos() * y
+    });
+    let mut b = solver.zeros();
+    solver.apply(comm, &exact, &mut b);
+    let mut x = solver.zeros();
+    let rep = solver.solve(comm, &b.u, &b.v, &mut x);
+    assert!(rep.krylov.converged, "{rep:?}");
+    let scale = exact.u.raw().iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let err = exact
+        .u
+        .owned_values()
+        .iter()
+        .zip(x.u.owned_values())
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max);
+    (rep.krylov.iterations, err / scale)
+}
+
+fn poisson_cycles(comm: &decomposition::Comm, n: usize) -> usize {
+    let grid = Grid::new(1.0, 1.0, n, n);
+    let slab = SlabGrid::new(grid, comm, GHOST).unwrap();
+    let lay = slab.layout(Stagger::FaceX, GHOST, true).unwrap();
+    let mut mg = LineMultigrid::new(lay.clone(), ColumnBc::DirichletHalf, 0.0);
+    let b = Field::from_fn(lay.clone(), |i, j| ((i * 7 + j * 13) % 11) as f64 - 5.0);
+    let mut x = Field::zeros(lay);
+    let (cycles, res) = mg.solve(comm, &b, &mut x, 1e-10, 50);
+    assert!(
+        res <= 1e-10,
+        "line multigrid stalled at {res} after {cycles} cycles"
+    );
+    cycles
+}
+
+#[test]
+fn stokes_solver_is_exact_and_grid_independent() {
+    let env = Environment::init().unwrap();
+    let comm = env.comm();
+    let mut its = Vec::new();
+    for (nx, ny) in [(64, 32), (256, 128)] {
+        let (it, err) = manufactured(comm, nx, ny);
+        println!("stokes {nx}x{ny}: {it} FGMRES iterations, relative error {err:.2e}");
+        assert!(err < 1e-7, "{nx}x{ny}: error {err}");
+        its.push(it);
+    }
+    assert!(
+        its[1] <= its[0] + 4,
+        "iterations grow with the grid: {its:?}"
+    );
+    let c: Vec<usize> = [64, 256].iter().map(|&n| poisson_cycles(comm, n)).collect();
+    println!("line multigrid V-cycles to 1e-10: {c:?}");
+    assert!(c[1] <= c[0] + 2 && c[1] <= 20, "{c:?}");
+}

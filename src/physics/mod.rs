@@ -1,5 +1,6 @@
 //! Physics: material properties, particles, electrostatics, Maxwell stress, hydrodynamics.
 
+pub mod hydrodynamics;
 mod particle;
 mod properties;
 

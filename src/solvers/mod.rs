@@ -2,4 +2,5 @@
 //! rigid-body constraint solve).
 
 pub mod krylov;
+pub mod rigid;
 pub mod stokes;

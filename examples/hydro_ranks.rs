@@ -1,0 +1,70 @@
+//! One coupled rigid-body velocity solve (a circle and an ellipse under external loads, free
+//! net flux) printed bit for bit, for the rank-count comparison in `tests/hydro_ranks.rs`:
+//! `mpirun -n P target/release/examples/hydro_ranks`.
+
+use decomposition::Environment;
+use depsim::geometry::{Circle, Ellipse, Pose};
+use depsim::grid::{Grid, SlabGrid};
+use depsim::physics::hydrodynamics::{HydroOptions, HydroSolver, RigidReport};
+use depsim::physics::{FluidModel, FluidParams, NetFlux, Particle};
+use std::sync::Arc;
+
+fn main() {
+    let env = Environment::init().unwrap();
+    let comm = env.comm();
+    let grid = Grid::new(150e-6, 100e-6, 96, 64);
+    let slab = SlabGrid::new(grid, comm, 2).unwrap();
+    let fluid = FluidParams {
+        conductivity: 1e-4,
+        relative_permittivity: 80.0,
+        viscosity: 1e-3,
+        density: 1000.0,
+        model: FluidModel::Stokes,
+        net_flux: NetFlux::Free,
+    };
+    // The circle straddles the periodic seam; the ellipse sits across slab boundaries.
+    let particles = vec![
+        Particle {
+            shape: Arc::new(Circle::new(12e-6)),
+            pose: Pose::new([4e-6, 40e-6], 0.0),
+            conductivity: 1e-5,
+            external_force: [0.0; 2],
+            external_torque: 0.0,
+        },
+        Particle {
+            shape: Arc::new(Ellipse::new(14e-6, 7e-6)),
+            pose: Pose::new([75e-6, 62e-6], 0.4),
+            conductivity: 1e-5,
+            external_force: [0.0; 2],
+            external_torque: 0.0,
+        },
+    ];
+    let loads = [([3e-9, -1e-9], 2e-14), ([-1e-9, 2e-9], -1e-14)];
+    let mut solver = HydroSolver::new(&slab, &fluid, HydroOptions::default()).unwrap();
+    let sol = solver.solve(comm, &particles, &loads).unwrap();
+    let mut bits = Vec::new();
+    for k in 0..particles.len() {
+        bits.push(sol.velocities[k][0].to_bits());
+        bits.push(sol.velocities[k][1].to_bits());
+        bits.push(sol.angular_velocities[k].to_bits());
+    }
+    // Field checksums: the gathered owned values, bit patterns folded in global order.
+    let mut fold = 0u64;
+    for f in [&sol.u, &sol.v, &sol.p] {
+        for v in f.gather_global(comm) {
+            fold = fold.rotate_left(7) ^ v.to_bits();
+        }
+    }
+    if comm.is_root() {
+        let report = RigidReport::new(&sol, &loads);
+        println!("{}", serde_json::to_string(&report).unwrap());
+        println!(
+            "bits {} fields {fold:016x} iterations {}",
+            bits.iter()
+                .map(|b| format!("{b:016x}"))
+                .collect::<Vec<_>>()
+                .join(" "),
+            sol.iterations
+        );
+    }
+}

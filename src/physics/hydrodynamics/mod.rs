@@ -1,0 +1,305 @@
+//! Rigid particles in Stokes flow: given each particle's external force and torque, the
+//! translational and angular velocities from the rigid-multiblob constraint solve
+//! ([`crate::solvers::rigid`]) with the MAC Stokes solver ([`crate::solvers::stokes`]) and the
+//! immersed-boundary transfer ([`crate::operators::ib`]) inside the marker mobility
+//! `M = J L⁻¹ S / μ`.
+//!
+//! Scaling: marker forces are divided by a force scale `F_s` (the largest load), velocities
+//! are carried as `μ U / F_s` and `μ h Ω / F_s`, lengths in grid cells, so the constraint
+//! system is dimensionless and O(1). Markers are regenerated from the replicated particle
+//! state at each solve (owner: the rank whose slab holds the marker's cell column), so there
+//! is nothing to migrate; the constraint unknowns are replicated and the solver object keeps
+//! the last solution as the warm start of the next.
+
+mod report;
+
+pub use report::{ParticleVelocityReport, RigidReport};
+
+use crate::geometry::{MarkerSet, Vec2};
+use crate::grid::SlabGrid;
+use crate::operators::ib::MarkerCloud;
+use crate::physics::{FluidParams, Particle};
+use crate::solvers::krylov::KrylovParams;
+use crate::solvers::rigid::{self, BlobModel, BodyMarkers, RigidPreconditioner};
+use crate::solvers::stokes::{StokesSolver, StokesVec, GHOST};
+use decomposition::{Comm, DecompositionError, Field};
+use std::time::Instant;
+
+/// Errors of the hydrodynamic solve; each names the quantity at fault.
+#[derive(Debug, thiserror::Error)]
+pub enum HydroError {
+    #[error(transparent)]
+    Decomposition(#[from] DecompositionError),
+    #[error("loads: {got} (force, torque) pairs given for {particles} particles")]
+    LoadCount { got: usize, particles: usize },
+    #[error("particle {particle}: a boundary marker at y = {y} m lies outside the channel 0 < y < {height} m")]
+    OutsideChannel {
+        particle: usize,
+        y: f64,
+        height: f64,
+    },
+    #[error("fluid.viscosity must be positive and finite, got {0}")]
+    Viscosity(f64),
+    #[error("hydrodynamics options: {0}")]
+    Options(String),
+    #[error(transparent)]
+    Preconditioner(#[from] rigid::PreconditionerError),
+}
+
+/// Numerical options of the rigid-body solve.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct HydroOptions {
+    /// Marker spacing along each boundary, in grid cells (1–4; 2 conditions the constraint
+    /// solve best, Kallemov et al. 2016).
+    pub marker_spacing: f64,
+    /// Markers sit this many grid cells inside the boundary (along the normal), so that the
+    /// hydrodynamic radius of the marker ring matches the particle (calibrated once on the
+    /// torque on a rotating cylinder, 4πμa²Ω; see docs/hydrodynamics.md).
+    pub marker_inset: f64,
+    /// Relative tolerance of the constraint solve.
+    pub rtol: f64,
+    /// Relative tolerance of each inner Stokes solve.
+    pub stokes_rtol: f64,
+    pub max_iterations: usize,
+    /// Preconditioner Stokeslet blob size and log cut-off, grid cells.
+    pub blob: BlobModel,
+}
+
+impl Default for HydroOptions {
+    fn default() -> Self {
+        Self {
+            marker_spacing: 2.0,
+            marker_inset: 0.43,
+            rtol: 1e-8,
+            stokes_rtol: 1e-10,
+            max_iterations: 200,
+            blob: BlobModel {
+                epsilon: 1.5,
+                cutoff: 16.0,
+            },
+        }
+    }
+}
+
+/// Velocities of the particles and the flow they drive.
+#[derive(Debug, Clone)]
+pub struct RigidSolution {
+    /// Translational velocity per particle, m/s.
+    pub velocities: Vec<Vec2>,
+    /// Angular velocity per particle, rad/s (counter-clockwise positive).
+    pub angular_velocities: Vec<f64>,
+    /// Constraint-solve (outer FGMRES) iterations.
+    pub iterations: usize,
+    /// Inner Stokes FGMRES iterations, summed over the solve.
+    pub stokes_iterations: usize,
+    /// Relative residual of the constraint solve.
+    pub residual: f64,
+    pub converged: bool,
+    /// Largest |fluid velocity − rigid velocity| at a marker over the largest rigid marker speed.
+    pub rigidity_error: f64,
+    /// Mean pressure gradient dp/dx holding the flux at zero (`NetFlux::Zero`), Pa/m.
+    pub mean_pressure_gradient: f64,
+    pub markers: usize,
+    pub wall_time: f64,
+    /// Velocity (m/s) on x-faces and y-faces, pressure (Pa, zero mean) in cells.
+    pub u: Field,
+    pub v: Field,
+    pub p: Field,
+}
+
+/// A reusable rigid-body velocity solver (Stokes solver, work fields and warm start).
+#[derive(Debug)]
+pub struct HydroSolver {
+    slab: SlabGrid,
+    fluid: FluidParams,
+    pub options: HydroOptions,
+    stokes: StokesSolver,
+    warm: Vec<f64>,
+}
+
+impl HydroSolver {
+    pub fn new(
+        slab: &SlabGrid,
+        fluid: &FluidParams,
+        options: HydroOptions,
+    ) -> Result<Self, HydroError> {
+        if !(fluid.viscosity > 0.0 && fluid.viscosity.is_finite()) {
+            return Err(HydroError::Viscosity(fluid.viscosity));
+        }
+        if !(0.0..=1.0).contains(&options.marker_inset) {
+            return Err(HydroError::Options(format!(
+                "marker_inset must lie in [0, 1] grid cells, got {}",
+                options.marker_inset
+            )));
+        }
+        if !(0.5..=4.0).contains(&options.marker_spacing) {
+            return Err(HydroError::Options(format!(
+                "marker_spacing must lie in [0.5, 4] grid cells, got {}",
+                options.marker_spacing
+            )));
+        }
+        let mut stokes = StokesSolver::new(slab, fluid.net_flux)?;
+        stokes.params.rtol = options.stokes_rtol;
+        Ok(Self {
+            slab: slab.clone(),
+            fluid: *fluid,
+            options,
+            stokes,
+            warm: Vec::new(),
+        })
+    }
+
+    /// Markers of every particle (global order: particle, then marker) and their bodies.
+    fn markers(&self, particles: &[Particle]) -> Result<(Vec<Vec2>, Vec<BodyMarkers>), HydroError> {
+        let h = self.slab.grid.h;
+        let height = self.slab.grid.height;
+        let mut pos = Vec::new();
+        let mut bodies = Vec::new();
+        for (k, p) in particles.iter().enumerate() {
+            let set = MarkerSet::with_spacing(&*p.shape, &p.pose, self.options.marker_spacing * h);
+            let start = pos.len();
+            let mut rel = Vec::with_capacity(set.len());
+            for m in &set.markers {
+                let d = self.options.marker_inset * h;
+                let x = [m.x[0] - d * m.normal[0], m.x[1] - d * m.normal[1]];
+                if !(x[1] > 0.0 && x[1] < height) {
+                    return Err(HydroError::OutsideChannel {
+                        particle: k,
+                        y: x[1],
+                        height,
+                    });
+                }
+                pos.push(x);
+                let c = p.pose.center;
+                rel.push([(x[0] - c[0]) / h, (x[1] - c[1]) / h]);
+            }
+            bodies.push(BodyMarkers {
+                range: start..pos.len(),
+                rel,
+            });
+        }
+        Ok((pos, bodies))
+    }
+
+    /// Unit-scaled Stokes solve for marker forces `lam` (2 per marker): the state and the
+    /// marker velocities `J L⁻¹ S λ`.
+    fn stokes_response(
+        &mut self,
+        comm: &Comm,
+        cloud: &MarkerCloud,
+        lam: &[f64],
+        its: &mut usize,
+    ) -> (StokesVec, Vec<Vec2>, f64) {
+        let forces: Vec<Vec2> = lam.chunks_exact(2).map(|c| [c[0], c[1]]).collect();
+        let mut state = self.stokes.zeros();
+        let (mut fu, mut fv) = (state.u.clone(), state.v.clone());
+        cloud.spread(comm, &forces, &mut fu, &mut fv);
+        let rep = self.stokes.solve(comm, &fu, &fv, &mut state);
+        *its += rep.krylov.iterations;
+        let vel = cloud.interpolate(comm, &mut state.u, &mut state.v);
+        (state, vel, rep.mean_body_force)
+    }
+
+    /// Velocities driven by `loads[k] = (force N/m, torque N m/m)` on particle k.
+    pub fn solve(
+        &mut self,
+        comm: &Comm,
+        particles: &[Particle],
+        loads: &[(Vec2, f64)],
+    ) -> Result<RigidSolution, HydroError> {
+        let t0 = Instant::now();
+        if loads.len() != particles.len() {
+            return Err(HydroError::LoadCount {
+                got: loads.len(),
+                particles: particles.len(),
+            });
+        }
+        let (h, mu) = (self.slab.grid.h, self.fluid.viscosity);
+        let (pos, bodies) = self.markers(particles)?;
+        let nm = pos.len();
+        let cloud = MarkerCloud::new(&self.slab, pos);
+        let fs = loads
+            .iter()
+            .map(|(f, t)| f[0].abs().max(f[1].abs()).max(t.abs() / h))
+            .fold(0.0, f64::max);
+        let scaled: Vec<[f64; 3]> = loads
+            .iter()
+            .map(|(f, t)| {
+                if fs > 0.0 {
+                    [f[0] / fs, f[1] / fs, t / (h * fs)]
+                } else {
+                    [0.0; 3]
+                }
+            })
+            .collect();
+        let pre = RigidPreconditioner::new(bodies, self.options.blob)?;
+        let params = KrylovParams {
+            rtol: self.options.rtol,
+            atol: 0.0,
+            max_iters: self.options.max_iterations,
+            restart: self.options.max_iterations.max(1),
+        };
+        let mut x = std::mem::take(&mut self.warm);
+        let mut stokes_its = 0;
+        let report = rigid::solve(
+            &pre,
+            |lam| {
+                let (_, vel, _) = self.stokes_response(comm, &cloud, lam, &mut stokes_its);
+                vel.iter().flat_map(|v| [v[0], v[1]]).collect()
+            },
+            &scaled,
+            &mut x,
+            &params,
+        );
+        // The flow of the converged forces, and the rigidity check on it.
+        let (mut state, vel, beta) =
+            self.stokes_response(comm, &cloud, &x[..2 * nm], &mut stokes_its);
+        let rigid_vel = rigid::rigid_marker_velocities(pre.bodies(), &x[2 * nm..]);
+        let (mut err, mut scale) = (0.0f64, 0.0f64);
+        for (a, b) in vel.iter().zip(&rigid_vel) {
+            err = err.max((a[0] - b[0]).hypot(a[1] - b[1]));
+            scale = scale.max(b[0].hypot(b[1]));
+        }
+        let (uv, pv) = (fs / mu, fs / h);
+        for f in [&mut state.u, &mut state.v] {
+            f.raw_mut().iter_mut().for_each(|x| *x *= uv);
+        }
+        state.p.raw_mut().iter_mut().for_each(|x| *x *= pv);
+        let y = &x[2 * nm..];
+        let velocities = (0..particles.len())
+            .map(|k| [y[3 * k] * uv, y[3 * k + 1] * uv])
+            .collect();
+        let angular_velocities = (0..particles.len())
+            .map(|k| y[3 * k + 2] * uv / h)
+            .collect();
+        self.warm = x;
+        let _ = GHOST;
+        Ok(RigidSolution {
+            velocities,
+            angular_velocities,
+            iterations: report.iterations,
+            stokes_iterations: stokes_its,
+            residual: report.residual / report.rhs_norm.max(f64::MIN_POSITIVE),
+            converged: report.converged,
+            rigidity_error: if scale > 0.0 { err / scale } else { err },
+            mean_pressure_gradient: -beta * fs / (h * h),
+            markers: nm,
+            wall_time: t0.elapsed().as_secs_f64(),
+            u: state.u,
+            v: state.v,
+            p: state.p,
+        })
+    }
+}
+
+/// One rigid-body velocity solve (builds a solver; keep a [`HydroSolver`] to warm-start).
+pub fn rigid_velocities(
+    slab: &SlabGrid,
+    comm: &Comm,
+    fluid: &FluidParams,
+    particles: &[Particle],
+    loads: &[(Vec2, f64)],
+    options: HydroOptions,
+) -> Result<RigidSolution, HydroError> {
+    HydroSolver::new(slab, fluid, options)?.solve(comm, particles, loads)
+}

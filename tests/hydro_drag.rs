@@ -40,7 +40,7 @@ fn coefficients(comm: &Comm, ny: usize, k: f64) -> (f64, f64) {
     let a = k * HEIGHT / 2.0;
     let p = Particle {
         shape: Arc::new(Circle::new(a)),
-        pose: Pose::new([0.75 * HEIGHT, HEIGHT / 2.0], 0.3),
+        pose: Pose::new([0.75 * HEIGHT, HEIGHT / 2.0], 0.0),
         conductivity: 1e-5,
         external_force: [0.0; 2],
         external_torque: 0.0,
@@ -76,15 +76,20 @@ fn cylinder_between_walls_matches_faxen_and_converges() {
     let env = Environment::init().unwrap();
     let comm = env.comm();
     // a/(H/2) from 0.05 to 0.4, at least 6.4 cells per radius: within 2% of Faxén.
-    for (ny, k) in [(256, 0.05), (128, 0.1), (128, 0.2), (64, 0.4)] {
-        let (drag, _) = coefficients(comm, ny, k);
+    let (d128, t128) = coefficients(comm, 128, 0.2);
+    for (ny, k, drag) in [
+        (256, 0.05, None),
+        (128, 0.1, None),
+        (128, 0.2, Some(d128)),
+        (64, 0.4, None),
+    ] {
+        let drag = drag.unwrap_or_else(|| coefficients(comm, ny, k).0);
         let err = drag / faxen(k) - 1.0;
         assert!(err.abs() < 0.02, "k = {k}, ny = {ny}: drag error {err}");
     }
     // Refinement: the drag error and the torque both converge.
     let (d32, t32) = coefficients(comm, 32, 0.2);
     let (d64, t64) = coefficients(comm, 64, 0.2);
-    let (d128, t128) = coefficients(comm, 128, 0.2);
     let e: Vec<f64> = [d32, d64, d128]
         .iter()
         .map(|d| (d / faxen(0.2) - 1.0).abs())

@@ -1,0 +1,107 @@
+//! Two particles: the 6x6 mobility matrix (velocities per unit load) is symmetric and positive
+//! definite to the solver tolerance (Lorentz reciprocity), markers move rigidly, and a
+//! warm start from the previous solution cuts the constraint iterations.
+
+use decomposition::Environment;
+use depsim::geometry::{Circle, Ellipse, Pose};
+use depsim::grid::{Grid, SlabGrid};
+use depsim::physics::hydrodynamics::{HydroError, HydroOptions, HydroSolver};
+use depsim::physics::{FluidModel, FluidParams, NetFlux, Particle};
+use nalgebra::{DMatrix, SymmetricEigen};
+use std::sync::Arc;
+
+#[test]
+fn two_particle_mobility_is_symmetric_positive_definite_and_rigid() {
+    let env = Environment::init().unwrap();
+    let comm = env.comm();
+    let grid = Grid::new(128e-6, 64e-6, 128, 64);
+    let slab = SlabGrid::new(grid, comm, 2).unwrap();
+    let fluid = FluidParams {
+        conductivity: 1e-4,
+        relative_permittivity: 80.0,
+        viscosity: 1e-3,
+        density: 1000.0,
+        model: FluidModel::Stokes,
+        net_flux: NetFlux::Free,
+    };
+    let particles = vec![
+        Particle {
+            shape: Arc::new(Circle::new(8e-6)),
+            pose: Pose::new([50e-6, 30e-6], 0.0),
+            conductivity: 1e-5,
+            external_force: [0.0; 2],
+            external_torque: 0.0,
+        },
+        Particle {
+            shape: Arc::new(Ellipse::new(9e-6, 4.5e-6)),
+            pose: Pose::new([72e-6, 38e-6], 0.7),
+            conductivity: 1e-5,
+            external_force: [0.0; 2],
+            external_torque: 0.0,
+        },
+    ];
+    let opts = HydroOptions {
+        rtol: 1e-10,
+        stokes_rtol: 1e-12,
+        ..Default::default()
+    };
+    let mut solver = HydroSolver::new(&slab, &fluid, opts).unwrap();
+    // Generalised coordinates scaled by a length L so all entries share units (m/s per N/m).
+    let (f0, len) = (1e-9, 8e-6);
+    let mut m = DMatrix::<f64>::zeros(6, 6);
+    for col in 0..6 {
+        let mut loads = [([0.0, 0.0], 0.0); 2];
+        let (k, c) = (col / 3, col % 3);
+        if c < 2 {
+            loads[k].0[c] = f0;
+        } else {
+            loads[k].1 = f0 * len;
+        }
+        let s = solver.solve(comm, &particles, &loads).unwrap();
+        assert!(s.converged, "column {col}: residual {}", s.residual);
+        assert!(
+            s.rigidity_error < 1e-8,
+            "column {col}: markers not rigid, {}",
+            s.rigidity_error
+        );
+        for kk in 0..2 {
+            m[(3 * kk, col)] = s.velocities[kk][0] / f0;
+            m[(3 * kk + 1, col)] = s.velocities[kk][1] / f0;
+            m[(3 * kk + 2, col)] = s.angular_velocities[kk] * len / f0;
+        }
+    }
+    let asym = (&m - m.transpose()).abs().max() / m.abs().max();
+    println!("mobility asymmetry {asym:.2e}");
+    assert!(asym < 1e-7, "mobility asymmetry {asym}");
+    let eig = SymmetricEigen::new(0.5 * (&m + m.transpose())).eigenvalues;
+    let (lo, hi) = (eig.min(), eig.max());
+    println!("mobility eigenvalues in [{lo:.3e}, {hi:.3e}]");
+    assert!(lo > 1e-6 * hi, "not positive definite: {eig}");
+
+    // Warm start: the same loads again converge at once.
+    let loads = [([f0, 0.0], 0.0), ([0.0, -f0], 0.0)];
+    let cold = solver.solve(comm, &particles, &loads).unwrap();
+    let warm = solver.solve(comm, &particles, &loads).unwrap();
+    println!(
+        "iterations cold {} warm {}",
+        cold.iterations, warm.iterations
+    );
+    assert!(warm.iterations < cold.iterations);
+
+    // Bad input is an error naming the problem, not a panic.
+    let err = solver.solve(comm, &particles, &loads[..1]).unwrap_err();
+    assert!(
+        matches!(
+            err,
+            HydroError::LoadCount {
+                got: 1,
+                particles: 2
+            }
+        ),
+        "{err}"
+    );
+    let mut outside = particles.clone();
+    outside[0].pose.center[1] = 3e-6;
+    let err = solver.solve(comm, &outside, &loads).unwrap_err();
+    assert!(err.to_string().contains("particle 0"), "{err}");
+}

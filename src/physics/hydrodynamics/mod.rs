@@ -21,7 +21,7 @@ use crate::operators::ib::MarkerCloud;
 use crate::physics::{FluidParams, Particle};
 use crate::solvers::krylov::KrylovParams;
 use crate::solvers::rigid::{self, BlobModel, BodyMarkers, RigidPreconditioner};
-use crate::solvers::stokes::{StokesSolver, StokesVec, GHOST};
+use crate::solvers::stokes::{StokesSolver, StokesVec};
 use decomposition::{Comm, DecompositionError, Field};
 use std::time::Instant;
 
@@ -273,7 +273,6 @@ impl HydroSolver {
             .map(|k| y[3 * k + 2] * uv / h)
             .collect();
         self.warm = x;
-        let _ = GHOST;
         Ok(RigidSolution {
             velocities,
             angular_velocities,

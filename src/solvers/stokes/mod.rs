@@ -9,14 +9,15 @@
 //!   u = ũ − G φ,  p = −d       (p = −μ L_p φ with μ = 1)
 //! ```
 //!
-//! Everything is in grid units (`h = 1`, `μ = 1`): a physical body force `f` (N/m³) maps to
-//! `f h²/μ`, and the solution to `u_phys = u μ⁻¹ (h²/μ … )` — see [`StokesSolver::solve`].
+//! Everything is in grid units (`h = 1`, `μ = 1`): pass a physical body force `f` (N/m³) as
+//! `f h²/μ`; the velocity is then in m/s and `p μ/h` in Pa (see [`StokesSolver::solve`]).
 //! `NetFlux::Zero` adds the exact discrete plane-Poiseuille solution (a uniform pressure
 //! gradient) that cancels the mean x-flux. Dot products go through
 //! [`Comm::ordered_sum`], so iterates are bitwise the same on any rank count.
 
 pub mod line_mg;
 pub mod mac;
+pub mod navier_stokes;
 
 use crate::grid::SlabGrid;
 use crate::physics::NetFlux;

@@ -1,0 +1,183 @@
+//! Navier–Stokes mode: a decaying shear wave between no-slip walls,
+//! `u = U0 sin(π y/H) exp(−ν π² t/H²)`, `v = 0` (an exact solution: the advection vanishes),
+//! is second order in space and in time (Crank–Nicolson), and stays divergence-free; with a
+//! steady body force the projection method relaxes to the steady MAC Stokes solution (the
+//! advection is O(Re) = 1e-4 there).
+
+use decomposition::{Comm, Environment, Field};
+use depsim::grid::{Grid, SlabGrid};
+use depsim::physics::{FluidModel, FluidParams, NetFlux};
+use depsim::solvers::stokes::navier_stokes::NavierStokes;
+use depsim::solvers::stokes::StokesSolver;
+use std::f64::consts::PI;
+
+const H: f64 = 1e-4;
+const U0: f64 = 1e-3;
+
+fn fluid() -> FluidParams {
+    FluidParams {
+        conductivity: 1e-4,
+        relative_permittivity: 80.0,
+        viscosity: 1e-3,
+        density: 1000.0,
+        model: FluidModel::NavierStokes,
+        net_flux: NetFlux::Free,
+    }
+}
+
+/// Max error at t = T against `decay(h)`-rate exponential, relative to U0.
+fn run(comm: &Comm, ny: usize, steps: usize, semi_discrete: bool) -> f64 {
+    let f = fluid();
+    let nu = f.viscosity / f.density;
+    let t_end = 0.05 * H * H / nu;
+    let grid = Grid::new(H / 2.0, H, ny / 2, ny);
+    let slab = SlabGrid::new(grid, comm, 2).unwrap();
+    let dt = t_end / steps as f64;
+    let mut ns = NavierStokes::new(&slab, &f, dt).unwrap();
+    let h = slab.grid.h;
+    let y = |j: usize| (j as f64 + 0.5) * h;
+    ns.u = Field::from_fn(ns.u.layout().clone(), |_, j| U0 * (PI * y(j) / H).sin());
+    let zero_u = Field::zeros(ns.u.layout().clone());
+    let zero_v = Field::zeros(ns.v.layout().clone());
+    for _ in 0..steps {
+        assert!(ns.stable_dt(comm, 0.5) >= dt);
+        ns.step(comm, &zero_u, &zero_v);
+    }
+    let rate = if semi_discrete {
+        nu * 2.0 * (1.0 - (PI / ny as f64).cos()) / (h * h)
+    } else {
+        nu * PI * PI / (H * H)
+    };
+    let decay = (-rate * t_end).exp();
+    let err_u =
+        ns.u.owned_values()
+            .iter()
+            .enumerate()
+            .map(|(k, v)| (v - U0 * decay * (PI * y(k % ny) / H).sin()).abs())
+            .fold(0.0, f64::max);
+    let err_v =
+        ns.v.owned_values()
+            .iter()
+            .fold(0.0f64, |m, v| m.max(v.abs()));
+    assert!(err_v < 1e-12 * U0, "v = {err_v}");
+    err_u / U0
+}
+
+/// One test: MPI initialises once per process.
+#[test]
+fn navier_stokes_mode() {
+    let env = Environment::init().unwrap();
+    decaying_shear_wave_is_second_order_in_space_and_time(env.comm());
+    relaxes_to_the_steady_stokes_solution_under_a_body_force(env.comm());
+    advection_is_second_order(env.comm());
+}
+
+/// `(u·∇)u` of `u = sin(kx) sin(πy/H)`, `v = cos(kx) sin(πy/H)` (both vanish on the walls).
+fn advection_is_second_order(comm: &Comm) {
+    let k = 2.0 * PI / H;
+    let s = |y: f64| (PI * y / H).sin();
+    let c = |y: f64| (PI * y / H).cos();
+    let errs: Vec<f64> = [16usize, 32, 64]
+        .iter()
+        .map(|&ny| {
+            let grid = Grid::new(H, H, ny, ny);
+            let slab = SlabGrid::new(grid, comm, 2).unwrap();
+            let h = slab.grid.h;
+            let mut ns = NavierStokes::new(&slab, &fluid(), 1.0).unwrap();
+            ns.u = Field::from_fn(ns.u.layout().clone(), |i, j| {
+                (k * i as f64 * h).sin() * s((j as f64 + 0.5) * h)
+            });
+            ns.v = Field::from_fn(ns.v.layout().clone(), |i, j| {
+                (k * (i as f64 + 0.5) * h).cos() * s(j as f64 * h)
+            });
+            let (nu, nv) = ns.advection(comm);
+            let mut e = 0.0f64;
+            for i in nu.owned_x() {
+                for j in 0..ny {
+                    let (x, y) = (i as f64 * h, (j as f64 + 0.5) * h);
+                    let (u, ux, uy) = (
+                        (k * x).sin() * s(y),
+                        k * (k * x).cos() * s(y),
+                        (k * x).sin() * PI / H * c(y),
+                    );
+                    let v = (k * x).cos() * s(y);
+                    e = e.max((nu[(i as isize, j as isize)] - (u * ux + v * uy)).abs());
+                }
+                for j in 1..ny {
+                    let (x, y) = ((i as f64 + 0.5) * h, j as f64 * h);
+                    let u = (k * x).sin() * s(y);
+                    let (v, vx, vy) = (
+                        (k * x).cos() * s(y),
+                        -k * (k * x).sin() * s(y),
+                        (k * x).cos() * PI / H * c(y),
+                    );
+                    e = e.max((nv[(i as isize, j as isize)] - (u * vx + v * vy)).abs());
+                }
+            }
+            e * H
+        })
+        .collect();
+    let orders: Vec<f64> = errs.windows(2).map(|w| (w[0] / w[1]).log2()).collect();
+    println!("advection errors {errs:?}, orders {orders:?}");
+    assert!(orders.iter().all(|&o| o > 1.8), "{orders:?}");
+}
+
+fn decaying_shear_wave_is_second_order_in_space_and_time(comm: &Comm) {
+    // Space: dt small enough that the time error is negligible.
+    let es: Vec<f64> = [16, 32, 64]
+        .iter()
+        .map(|&n| run(comm, n, 200, false))
+        .collect();
+    let os: Vec<f64> = es.windows(2).map(|w| (w[0] / w[1]).log2()).collect();
+    println!("space errors {es:?}, orders {os:.2?}");
+    assert!(os.iter().all(|&o| (o - 2.0).abs() < 0.2), "{os:?}");
+    // Time: against the semi-discrete solution, so only the time error remains.
+    let et: Vec<f64> = [4, 8, 16].iter().map(|&s| run(comm, 32, s, true)).collect();
+    let ot: Vec<f64> = et.windows(2).map(|w| (w[0] / w[1]).log2()).collect();
+    println!("time errors {et:?}, orders {ot:.2?}");
+    assert!(ot.iter().all(|&o| (o - 2.0).abs() < 0.2), "{ot:?}");
+}
+
+fn relaxes_to_the_steady_stokes_solution_under_a_body_force(comm: &Comm) {
+    let (nx, ny) = (32, 16);
+    let grid = Grid::new(2.0 * H, H, nx, ny);
+    let slab = SlabGrid::new(grid, comm, 2).unwrap();
+    let f = fluid();
+    let nu = f.viscosity / f.density;
+    let t_diff = H * H / (nu * PI * PI);
+    let mut ns = NavierStokes::new(&slab, &f, 0.05 * t_diff).unwrap();
+    let h = slab.grid.h;
+    // A swirling force (N/m³) with both components, x-periodic, giving |u| ~ 1e-6 m/s.
+    let amp = 1e-6 * f.viscosity / (H * H);
+    let fu = Field::from_fn(ns.u.layout().clone(), |i, j| {
+        let (x, y) = (i as f64 * h, (j as f64 + 0.5) * h);
+        amp * (PI * x / H).sin() * (PI * y / H).sin()
+    });
+    let fv = Field::from_fn(ns.v.layout().clone(), |i, j| {
+        let (x, y) = ((i as f64 + 0.5) * h, j as f64 * h);
+        amp * (PI * x / H).cos() * (2.0 * PI * y / H).sin()
+    });
+    for _ in 0..600 {
+        ns.step(comm, &fu, &fv);
+    }
+    let mut stokes = StokesSolver::new(&slab, NetFlux::Free).unwrap();
+    stokes.params.rtol = 1e-12;
+    let scale = h * h / f.viscosity;
+    let mut gu = fu.clone();
+    let mut gv = fv.clone();
+    gu.raw_mut().iter_mut().for_each(|x| *x *= scale);
+    gv.raw_mut().iter_mut().for_each(|x| *x *= scale);
+    let mut x = stokes.zeros();
+    stokes.solve(comm, &gu, &gv, &mut x);
+    let diff = |a: &Field, b: &Field| {
+        let m = b.owned_values().iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        a.owned_values()
+            .iter()
+            .zip(b.owned_values())
+            .fold(0.0f64, |e, (p, q)| e.max((p - q).abs()))
+            / m
+    };
+    let (du, dv) = (diff(&ns.u, &x.u), diff(&ns.v, &x.v));
+    println!("steady Navier–Stokes vs Stokes: u {du:.2e}, v {dv:.2e}");
+    assert!(du < 1e-3 && dv < 1e-3, "u {du}, v {dv}");
+}

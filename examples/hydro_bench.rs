@@ -1,0 +1,81 @@
+//! Benchmark: one rigid-body velocity solve (cylinder of radius a = 0.2 H/2 translating midway
+//! between the walls, zero net flux, square periodic box W = H) against one line-multigrid
+//! Poisson solve on the same grid.
+//!
+//! `cargo run --release --example hydro_bench -- 64 128 256 512 1024`: one markdown table row
+//! per grid.
+
+use decomposition::{Environment, Field, Stagger};
+use depsim::geometry::{Circle, Pose};
+use depsim::grid::{Grid, SlabGrid};
+use depsim::physics::hydrodynamics::{HydroOptions, HydroSolver};
+use depsim::physics::{FluidModel, FluidParams, NetFlux, Particle};
+use depsim::solvers::stokes::line_mg::{ColumnBc, LineMultigrid};
+use depsim::solvers::stokes::GHOST;
+use std::sync::Arc;
+use std::time::Instant;
+
+fn faxen(k: f64) -> f64 {
+    let k2 = k * k;
+    4.0 * std::f64::consts::PI
+        / ((1.0 / k).ln() - 0.9157 + 1.7244 * k2 - 1.7302 * k2.powi(2) + 2.4056 * k2.powi(3)
+            - 4.5913 * k2.powi(4))
+}
+
+fn main() {
+    let env = Environment::init().unwrap();
+    let comm = env.comm();
+    let sizes: Vec<usize> = std::env::args()
+        .skip(1)
+        .map(|s| s.parse().expect("grid sizes"))
+        .collect();
+    let (height, k, mu) = (100e-6, 0.2, 1e-3);
+    if comm.is_root() {
+        println!("| grid | markers | constraint its | Stokes its (total) | velocity solve s | drag error | Poisson V-cycles | Poisson s | ratio |");
+        println!("|---|---|---|---|---|---|---|---|---|");
+    }
+    for n in sizes {
+        let grid = Grid::new(height, height, n, n);
+        let slab = SlabGrid::new(grid, comm, GHOST).unwrap();
+        let fluid = FluidParams {
+            conductivity: 1e-4,
+            relative_permittivity: 80.0,
+            viscosity: mu,
+            density: 1000.0,
+            model: FluidModel::Stokes,
+            net_flux: NetFlux::Zero,
+        };
+        let a = k * height / 2.0;
+        let p = Particle {
+            shape: Arc::new(Circle::new(a)),
+            pose: Pose::new([height / 2.0, height / 2.0], 0.0),
+            conductivity: 1e-5,
+            external_force: [0.0; 2],
+            external_torque: 0.0,
+        };
+        let mut solver = HydroSolver::new(&slab, &fluid, HydroOptions::default()).unwrap();
+        let f = 1e-9;
+        let sol = solver.solve(comm, &[p], &[([f, 0.0], 0.0)]).unwrap();
+        let err = f / (mu * sol.velocities[0][0]) / faxen(k) - 1.0;
+        // Plain Poisson solve: cell-centred, Dirichlet walls, to the same 1e-10.
+        let lay = slab.layout(Stagger::Cell, GHOST, true).unwrap();
+        let mut mg = LineMultigrid::new(lay.clone(), ColumnBc::DirichletHalf, 0.0);
+        let b = Field::from_fn(lay.clone(), |i, j| ((i * 7 + j * 13) % 11) as f64 - 5.0);
+        let mut x = Field::zeros(lay);
+        comm.barrier();
+        let t0 = Instant::now();
+        let (cycles, _) = mg.solve(comm, &b, &mut x, 1e-10, 100);
+        let tp = comm.max(t0.elapsed().as_secs_f64());
+        let tv = comm.max(sol.wall_time);
+        if comm.is_root() {
+            println!(
+                "| {n}² | {} | {} | {} | {tv:.2} | {:+.2}% | {cycles} | {tp:.3} | {:.0} |",
+                sol.markers,
+                sol.iterations,
+                sol.stokes_iterations,
+                100.0 * err,
+                tv / tp
+            );
+        }
+    }
+}

@@ -1,5 +1,5 @@
 //! One coupled rigid-body velocity solve (a circle and an ellipse under external loads, free
-//! net flux) printed bit for bit, for the rank-count comparison in `tests/hydro_ranks.rs`:
+//! net flux) and five Navier–Stokes steps, printed bit for bit, for the rank-count comparison in `tests/hydro_ranks.rs`:
 //! `mpirun -n P target/release/examples/hydro_ranks`.
 
 use decomposition::Environment;
@@ -7,6 +7,7 @@ use depsim::geometry::{Circle, Ellipse, Pose};
 use depsim::grid::{Grid, SlabGrid};
 use depsim::physics::hydrodynamics::{HydroOptions, HydroSolver, RigidReport};
 use depsim::physics::{FluidModel, FluidParams, NetFlux, Particle};
+use depsim::solvers::stokes::navier_stokes::NavierStokes;
 use std::sync::Arc;
 
 fn main() {
@@ -51,6 +52,27 @@ fn main() {
     // Field checksums: the gathered owned values, bit patterns folded in global order.
     let mut fold = 0u64;
     for f in [&sol.u, &sol.v, &sol.p] {
+        for v in f.gather_global(comm) {
+            fold = fold.rotate_left(7) ^ v.to_bits();
+        }
+    }
+    // A few Navier–Stokes steps driven by a force field on the faces.
+    let mut ns = NavierStokes::new(&slab, &fluid, 1e-4).unwrap();
+    let h = slab.grid.h;
+    let fu = decomposition::Field::from_fn(ns.u.layout().clone(), |i, j| {
+        1e3 * ((i as f64 * h) / 25e-6).sin() * ((j as f64 + 0.5) * h / 30e-6).cos()
+    });
+    let fv = decomposition::Field::from_fn(ns.v.layout().clone(), |i, j| {
+        if j == 0 || j == 64 {
+            0.0
+        } else {
+            5e2 * ((i as f64 + 0.5) * h / 20e-6).cos()
+        }
+    });
+    for _ in 0..5 {
+        ns.step(comm, &fu, &fv);
+    }
+    for f in [&ns.u, &ns.v, &ns.p] {
         for v in f.gather_global(comm) {
             fold = fold.rotate_left(7) ^ v.to_bits();
         }

@@ -381,22 +381,59 @@ fn residual(col: &Column, c: f64, kx: f64, x: &Field, b: &Field, r: &mut Field) 
 /// One zebra sweep of y-line relaxation: even global columns, then odd ones.
 fn zebra(comm: &Comm, col: &Column, lev: &mut Level) {
     let (g, ny) = (lev.layout.ghost, lev.layout.ny);
-    let mut line = vec![0.0; ny];
+    // Columns of one colour are independent and share the factorisation: solve LANES at a
+    // time, interleaved (y-major), so the recurrences vectorise. Same operations per column.
+    let mut lines = vec![0.0; ny * LANES];
     for colour in 0..2 {
         lev.x.fill_halo(comm);
-        for i in lev.x.owned_x() {
-            if i % 2 != colour {
-                continue;
-            }
-            let i = i as isize;
-            {
+        let cols: Vec<isize> = lev
+            .x
+            .owned_x()
+            .filter(|i| i % 2 == colour)
+            .map(|i| i as isize)
+            .collect();
+        for chunk in cols.chunks(LANES) {
+            for (c, &i) in chunk.iter().enumerate() {
                 let (xl, xr, b) = (lev.x.column(i - 1), lev.x.column(i + 1), lev.b.column(i));
                 for j in 0..ny {
-                    line[j] = b[g + j] + col.mask[j] * lev.kx * (xl[g + j] + xr[g + j]);
+                    lines[j * LANES + c] =
+                        b[g + j] + col.mask[j] * lev.kx * (xl[g + j] + xr[g + j]);
                 }
             }
-            lev.thomas.solve(&mut line);
-            lev.x.column_mut(i)[g..g + ny].copy_from_slice(&line);
+            lev.thomas.solve_lanes(&mut lines);
+            for (c, &i) in chunk.iter().enumerate() {
+                let out = &mut lev.x.column_mut(i)[g..g + ny];
+                for j in 0..ny {
+                    out[j] = lines[j * LANES + c];
+                }
+            }
+        }
+    }
+}
+
+/// Columns solved together by [`zebra`].
+const LANES: usize = 8;
+
+impl Thomas {
+    /// [`Thomas::solve`] on `LANES` interleaved right-hand sides (`x[j * LANES + c]`).
+    fn solve_lanes(&self, x: &mut [f64]) {
+        let n = x.len() / LANES;
+        for c in 0..LANES {
+            x[c] *= self.inv[0];
+        }
+        for j in 1..n {
+            let (prev, cur) = x[(j - 1) * LANES..(j + 1) * LANES].split_at_mut(LANES);
+            let (lo, inv) = (self.lo[j], self.inv[j]);
+            for c in 0..LANES {
+                cur[c] = (cur[c] - lo * prev[c]) * inv;
+            }
+        }
+        for j in (0..n - 1).rev() {
+            let (cur, next) = x[j * LANES..(j + 2) * LANES].split_at_mut(LANES);
+            let cp = self.cp[j];
+            for c in 0..LANES {
+                cur[c] -= cp * next[c];
+            }
         }
     }
 }

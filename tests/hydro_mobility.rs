@@ -88,6 +88,13 @@ fn two_particle_mobility_is_symmetric_positive_definite_and_rigid() {
     );
     assert!(warm.iterations < cold.iterations);
 
+    // No load: no motion, no iterations.
+    let rest = solver
+        .solve(comm, &particles, &[([0.0, 0.0], 0.0); 2])
+        .unwrap();
+    assert_eq!(rest.iterations, 0);
+    assert!(rest.velocities.iter().all(|v| v == &[0.0, 0.0]));
+
     // Bad input is an error naming the problem, not a panic.
     let err = solver.solve(comm, &particles, &loads[..1]).unwrap_err();
     assert!(

@@ -19,7 +19,7 @@ use crate::geometry::{MarkerSet, Vec2};
 use crate::grid::SlabGrid;
 use crate::operators::ib::MarkerCloud;
 use crate::physics::{FluidParams, Particle};
-use crate::solvers::krylov::KrylovParams;
+use crate::solvers::krylov::{KrylovParams, KrylovReport};
 use crate::solvers::rigid::{self, BlobModel, BodyMarkers, RigidPreconditioner};
 use crate::solvers::stokes::{StokesSolver, StokesVec};
 use decomposition::{Comm, DecompositionError, Field};
@@ -114,6 +114,7 @@ pub struct HydroSolver {
     fluid: FluidParams,
     pub options: HydroOptions,
     stokes: StokesSolver,
+    /// Last solution `(λ, Y)` times its force scale (so a new scale can reuse it).
     warm: Vec<f64>,
 }
 
@@ -241,16 +242,28 @@ impl HydroSolver {
         };
         let mut x = std::mem::take(&mut self.warm);
         let mut stokes_its = 0;
-        let report = rigid::solve(
-            &pre,
-            |lam| {
-                let (_, vel, _) = self.stokes_response(comm, &cloud, lam, &mut stokes_its);
-                vel.iter().flat_map(|v| [v[0], v[1]]).collect()
-            },
-            &scaled,
-            &mut x,
-            &params,
-        );
+        let report = if fs > 0.0 {
+            x.iter_mut().for_each(|v| *v /= fs);
+            rigid::solve(
+                &pre,
+                |lam| {
+                    let (_, vel, _) = self.stokes_response(comm, &cloud, lam, &mut stokes_its);
+                    vel.iter().flat_map(|v| [v[0], v[1]]).collect()
+                },
+                &scaled,
+                &mut x,
+                &params,
+            )
+        } else {
+            // No load, no motion (and nothing to iterate on).
+            x = vec![0.0; 2 * nm + 3 * particles.len()];
+            KrylovReport {
+                iterations: 0,
+                residual: 0.0,
+                rhs_norm: 0.0,
+                converged: true,
+            }
+        };
         // The flow of the converged forces, and the rigidity check on it.
         let (mut state, vel, beta) =
             self.stokes_response(comm, &cloud, &x[..2 * nm], &mut stokes_its);
@@ -272,7 +285,7 @@ impl HydroSolver {
         let angular_velocities = (0..particles.len())
             .map(|k| y[3 * k + 2] * uv / h)
             .collect();
-        self.warm = x;
+        self.warm = x.iter().map(|v| v * fs).collect();
         Ok(RigidSolution {
             velocities,
             angular_velocities,

@@ -418,9 +418,8 @@ impl Thomas {
     /// [`Thomas::solve`] on `LANES` interleaved right-hand sides (`x[j * LANES + c]`).
     fn solve_lanes(&self, x: &mut [f64]) {
         let n = x.len() / LANES;
-        for c in 0..LANES {
-            x[c] *= self.inv[0];
-        }
+        let inv0 = self.inv[0];
+        x[..LANES].iter_mut().for_each(|v| *v *= inv0);
         for j in 1..n {
             let (prev, cur) = x[(j - 1) * LANES..(j + 1) * LANES].split_at_mut(LANES);
             let (lo, inv) = (self.lo[j], self.inv[j]);

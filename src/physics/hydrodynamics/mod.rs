@@ -46,6 +46,9 @@ pub enum HydroError {
     Preconditioner(#[from] rigid::PreconditionerError),
 }
 
+/// Loosest relative tolerance of an inner Stokes solve.
+const MAX_INNER_RTOL: f64 = 1e-6;
+
 /// Numerical options of the rigid-body solve.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct HydroOptions {
@@ -58,7 +61,9 @@ pub struct HydroOptions {
     pub marker_inset: f64,
     /// Relative tolerance of the constraint solve.
     pub rtol: f64,
-    /// Relative tolerance of each inner Stokes solve.
+    /// Relative tolerance of the inner Stokes solves: the tightest one asked for (at the start
+    /// of the constraint solve and for the final flow); later ones are relaxed up to 1e-3 as
+    /// the outer residual falls (inexact Krylov).
     pub stokes_rtol: f64,
     pub max_iterations: usize,
     /// Preconditioner Stokeslet blob size and log cut-off, grid cells.
@@ -189,8 +194,10 @@ impl HydroSolver {
         comm: &Comm,
         cloud: &MarkerCloud,
         lam: &[f64],
+        rtol: f64,
         its: &mut usize,
     ) -> (StokesVec, Vec<Vec2>, f64) {
+        self.stokes.params.rtol = rtol;
         let forces: Vec<Vec2> = lam.chunks_exact(2).map(|c| [c[0], c[1]]).collect();
         let mut state = self.stokes.zeros();
         let (mut fu, mut fv) = (state.u.clone(), state.v.clone());
@@ -241,18 +248,20 @@ impl HydroSolver {
             restart: self.options.max_iterations.max(1),
         };
         let mut x = std::mem::take(&mut self.warm);
+        let tight = self.options.stokes_rtol;
         let mut stokes_its = 0;
         let report = if fs > 0.0 {
             x.iter_mut().for_each(|v| *v /= fs);
             rigid::solve(
                 &pre,
-                |lam| {
-                    let (_, vel, _) = self.stokes_response(comm, &cloud, lam, &mut stokes_its);
+                |lam, eta| {
+                    let (_, vel, _) = self.stokes_response(comm, &cloud, lam, eta, &mut stokes_its);
                     vel.iter().flat_map(|v| [v[0], v[1]]).collect()
                 },
                 &scaled,
                 &mut x,
                 &params,
+                (tight, MAX_INNER_RTOL),
             )
         } else {
             // No load, no motion (and nothing to iterate on).
@@ -266,7 +275,7 @@ impl HydroSolver {
         };
         // The flow of the converged forces, and the rigidity check on it.
         let (mut state, vel, beta) =
-            self.stokes_response(comm, &cloud, &x[..2 * nm], &mut stokes_its);
+            self.stokes_response(comm, &cloud, &x[..2 * nm], tight, &mut stokes_its);
         let rigid_vel = rigid::rigid_marker_velocities(pre.bodies(), &x[2 * nm..]);
         let (mut err, mut scale) = (0.0f64, 0.0f64);
         for (a, b) in vel.iter().zip(&rigid_vel) {

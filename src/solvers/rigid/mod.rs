@@ -11,14 +11,16 @@
 //! balance the load. Unknowns are dimensionless (the caller scales), replicated on every rank
 //! and summed in marker order, so the solve is identical on any rank count.
 //!
-//! FGMRES, right-preconditioned by the block-diagonal approximation of Kallemov et al.: each
+//! FGMRES with relaxed inner accuracy ([`relaxed`]), right-preconditioned by the block-diagonal approximation of Kallemov et al.: each
 //! body's marker mobility is replaced by a dense regularised 2D Stokeslet (Cortez, SIAM J.
 //! Sci. Comput. 23, 2001, blob size ε, log cut-off ℓ),
 //! `M̃_mn = (1/4π)[(ln ℓ − ½ ln(r² + ε²)) I + r rᵀ/(r² + ε²)]`, factorised by Cholesky (faer);
 //! then per body `Y = −N (r_F + Kᵀ M̃⁻¹ r_λ)`, `λ = M̃⁻¹ (r_λ + K Y)`, `N = (Kᵀ M̃⁻¹ K)⁻¹`.
 
 use crate::geometry::Vec2;
-use crate::solvers::krylov::{fgmres, KrylovParams, KrylovReport, LocalSpace};
+pub mod relaxed;
+
+use crate::solvers::krylov::{KrylovParams, KrylovReport};
 use faer::linalg::solvers::Solve;
 use faer::{Mat, Side};
 use nalgebra::Matrix3;
@@ -189,13 +191,15 @@ fn apply_saddle(
 }
 
 /// Solves the mobility problem for loads `(F_x, F_y, τ)` per body (τ divided by the length
-/// unit of `rel`); `x` is the warm start `[λ, Y]` and gets the solution.
+/// unit of `rel`); `x` is the warm start `[λ, Y]` and gets the solution. `mobility(λ, η)`
+/// returns `M λ` to relative accuracy η ∈ [η_min, η_max] ([`relaxed::relaxed_fgmres`]).
 pub fn solve(
     pre: &RigidPreconditioner,
-    mut mobility: impl FnMut(&[f64]) -> Vec<f64>,
+    mut mobility: impl FnMut(&[f64], f64) -> Vec<f64>,
     loads: &[[f64; 3]],
     x: &mut Vec<f64>,
     params: &KrylovParams,
+    (eta_min, eta_max): (f64, f64),
 ) -> KrylovReport {
     let nl = pre.marker_unknowns();
     let n = nl + 3 * pre.bodies.len();
@@ -208,13 +212,14 @@ pub fn solve(
             b[nl + 3 * k + j] = -l[j];
         }
     }
-    fgmres(
-        &LocalSpace,
-        |v, w| apply_saddle(&pre.bodies, &mut mobility, v, w),
+    relaxed::relaxed_fgmres(
+        |v, w, eta| apply_saddle(&pre.bodies, &mut |l: &[f64]| mobility(l, eta), v, w),
         |r, z| pre.apply(r, z),
         &b,
         x,
         params,
+        eta_min,
+        eta_max,
     )
 }
 

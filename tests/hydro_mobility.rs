@@ -107,6 +107,14 @@ fn two_particle_mobility_is_symmetric_positive_definite_and_rigid() {
         ),
         "{err}"
     );
+    let err = solver
+        .solve(
+            comm,
+            &particles,
+            &[([f64::NAN, 0.0], 0.0), ([0.0, 0.0], 0.0)],
+        )
+        .unwrap_err();
+    assert!(matches!(err, HydroError::Load { particle: 0, .. }), "{err}");
     let mut outside = particles.clone();
     outside[0].pose.center[1] = 3e-6;
     let err = solver.solve(comm, &outside, &loads).unwrap_err();

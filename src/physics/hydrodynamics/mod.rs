@@ -38,6 +38,14 @@ pub enum HydroError {
         y: f64,
         height: f64,
     },
+    #[error(
+        "particle {particle}: the load (force, torque) must be finite, got {force:?}, {torque}"
+    )]
+    Load {
+        particle: usize,
+        force: Vec2,
+        torque: f64,
+    },
     #[error("fluid.viscosity must be positive and finite, got {0}")]
     Viscosity(f64),
     #[error("hydrodynamics options: {0}")]
@@ -221,6 +229,15 @@ impl HydroSolver {
                 got: loads.len(),
                 particles: particles.len(),
             });
+        }
+        for (k, &(force, torque)) in loads.iter().enumerate() {
+            if !(force[0].is_finite() && force[1].is_finite() && torque.is_finite()) {
+                return Err(HydroError::Load {
+                    particle: k,
+                    force,
+                    torque,
+                });
+            }
         }
         let (h, mu) = (self.slab.grid.h, self.fluid.viscosity);
         let (pos, bodies) = self.markers(particles)?;

@@ -87,6 +87,14 @@ fn two_particle_mobility_is_symmetric_positive_definite_and_rigid() {
         cold.iterations, warm.iterations
     );
     assert!(warm.iterations < cold.iterations);
+    // A saved warm start restored into a fresh solver reproduces the warm solve bitwise.
+    let saved = solver.warm_start().to_vec();
+    let again = solver.solve(comm, &particles, &loads).unwrap();
+    let mut fresh = HydroSolver::new(&slab, &fluid, opts).unwrap();
+    fresh.set_warm_start(saved);
+    let restored = fresh.solve(comm, &particles, &loads).unwrap();
+    assert_eq!(again.velocities, restored.velocities);
+    assert_eq!(again.angular_velocities, restored.angular_velocities);
 
     // No load: no motion, no iterations.
     let rest = solver

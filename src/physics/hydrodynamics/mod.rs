@@ -163,6 +163,19 @@ impl HydroSolver {
         })
     }
 
+    /// The warm start of the next solve: `(λ_m, U_k, Ω_k)` scaled as in the constraint system
+    /// times the force scale (replicated, identical on every rank). Save it in a checkpoint
+    /// so that a restarted run continues bitwise.
+    pub fn warm_start(&self) -> &[f64] {
+        &self.warm
+    }
+
+    /// Restores a saved [`HydroSolver::warm_start`] (a length that does not match the next
+    /// solve's markers is ignored: that solve starts cold).
+    pub fn set_warm_start(&mut self, warm: Vec<f64>) {
+        self.warm = warm;
+    }
+
     /// Markers of every particle (global order: particle, then marker) and their bodies.
     fn markers(&self, particles: &[Particle]) -> Result<(Vec<Vec2>, Vec<BodyMarkers>), HydroError> {
         let h = self.slab.grid.h;

@@ -1,6 +1,8 @@
 //! Physics: material properties, particles, electrostatics, Maxwell stress, hydrodynamics.
 
+pub mod electrostatics;
 pub mod hydrodynamics;
+pub mod mst;
 pub mod multipole;
 mod particle;
 mod properties;

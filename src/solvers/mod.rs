@@ -2,5 +2,6 @@
 //! rigid-body constraint solve).
 
 pub mod krylov;
+pub mod multigrid;
 pub mod rigid;
 pub mod stokes;

@@ -1,6 +1,7 @@
 //! Benchmark: one rigid-body velocity solve (cylinder of radius a = 0.2 H/2 translating midway
-//! between the walls, zero net flux, square periodic box W = H) against one line-multigrid
-//! Poisson solve on the same grid.
+//! between the walls, zero net flux, square periodic box W = H) against one Poisson solve on
+//! the same grid, by the line multigrid of the Stokes solver and by the electric problem's
+//! multigrid-preconditioned FGMRES (`solvers::multigrid`, Dirichlet in x, Neumann in y).
 //!
 //! `cargo run --release --example hydro_bench -- 64 128 256 512 1024`: one markdown table row
 //! per grid.
@@ -10,6 +11,8 @@ use depsim::geometry::{Circle, Pose};
 use depsim::grid::{Grid, SlabGrid};
 use depsim::physics::hydrodynamics::{HydroOptions, HydroSolver};
 use depsim::physics::{FluidModel, FluidParams, NetFlux, Particle};
+use depsim::solvers::krylov::KrylovParams;
+use depsim::solvers::multigrid::{Multigrid, YBoundary};
 use depsim::solvers::stokes::line_mg::{ColumnBc, LineMultigrid};
 use depsim::solvers::stokes::GHOST;
 use std::sync::Arc;
@@ -31,8 +34,8 @@ fn main() {
         .collect();
     let (height, k, mu) = (100e-6, 0.2, 1e-3);
     if comm.is_root() {
-        println!("| grid | markers | constraint its | Stokes its (total) | velocity solve s | drag error | Poisson V-cycles | Poisson s | ratio |");
-        println!("|---|---|---|---|---|---|---|---|---|");
+        println!("| grid | markers | constraint its | Stokes its (total) | velocity solve s | drag error | line-MG Poisson V-cycles | s | ratio | electric MG Poisson its | s | ratio |");
+        println!("|---|---|---|---|---|---|---|---|---|---|---|---|");
     }
     for n in sizes {
         let grid = Grid::new(height, height, n, n);
@@ -67,14 +70,28 @@ fn main() {
         let (cycles, _) = mg.solve(comm, &b, &mut x, 1e-10, 100);
         let tp = comm.max(t0.elapsed().as_secs_f64());
         let tv = comm.max(sol.wall_time);
+        let lay = slab.layout(Stagger::Cell, 1, false).unwrap();
+        let emg = Multigrid::new(lay.clone(), slab.grid.h, YBoundary::Neumann).unwrap();
+        let b = Field::from_fn(lay.clone(), |i, j| ((i * 7 + j * 13) % 11) as f64 - 5.0);
+        let mut x = Field::zeros(lay);
+        let params = KrylovParams {
+            rtol: 1e-10,
+            ..Default::default()
+        };
+        comm.barrier();
+        let t0 = Instant::now();
+        let rep = emg.solve(comm, &b, &mut x, &params);
+        let te = comm.max(t0.elapsed().as_secs_f64());
         if comm.is_root() {
             println!(
-                "| {n}² | {} | {} | {} | {tv:.2} | {:+.2}% | {cycles} | {tp:.3} | {:.0} |",
+                "| {n}² | {} | {} | {} | {tv:.2} | {:+.2}% | {cycles} | {tp:.3} | {:.0} | {} | {te:.3} | {:.0} |",
                 sol.markers,
                 sol.iterations,
                 sol.stokes_iterations,
                 100.0 * err,
-                tv / tp
+                tv / tp,
+                rep.iterations,
+                tv / te
             );
         }
     }

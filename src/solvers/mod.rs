@@ -3,3 +3,5 @@
 
 pub mod krylov;
 pub mod multigrid;
+pub mod rigid;
+pub mod stokes;

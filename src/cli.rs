@@ -276,7 +276,7 @@ pub fn check(scene: &Scene, limits: &Limits, env: &Environment) -> Result<(), Fa
 pub fn run(
     scene: &Scene,
     restart: Option<&Path>,
-    _env: &Environment,
+    env: &Environment,
     log: &Log,
 ) -> Result<(), Failure> {
     let from = if scene.source == DEFAULT_SOURCE {
@@ -285,17 +285,15 @@ pub fn run(
         scene.source.clone()
     };
     log.info(format_args!(
-        "scene: {from}, {} particles, {} x {} cells",
+        "scene: {from}, {} particles, {} x {} cells, {} rank(s)",
         scene.particles.len(),
         scene.grid.nx,
-        scene.grid.ny
+        scene.grid.ny,
+        env.comm().size()
     ));
-    let what = if restart.is_some() {
-        "restarting from a checkpoint"
-    } else {
-        "time stepping"
-    };
-    Err(not_available("run", what, Some(scene)))
+    crate::simulation::commands::run::run(scene, restart, env.comm(), log)
+        .map_err(Failure::Failed)?;
+    Ok(())
 }
 
 /// `depsim forces`: electrostatics only; JSON or a table on stdout.
@@ -342,13 +340,45 @@ pub fn forces(scene: &Scene, env: &Environment, json: bool) -> Result<(), Failur
     Ok(())
 }
 
-/// `depsim velocities`: one coupled electric + fluid evaluation.
-pub fn velocities(scene: &Scene, _env: &Environment, _json: bool) -> Result<(), Failure> {
-    Err(not_available(
-        "velocities",
-        "the coupled velocity evaluation",
-        Some(scene),
-    ))
+/// `depsim velocities`: one coupled electric + fluid evaluation; JSON or a table on stdout.
+pub fn velocities(scene: &Scene, env: &Environment, json: bool) -> Result<(), Failure> {
+    let report = crate::simulation::commands::velocities::velocities(scene, env.comm())
+        .map_err(Failure::Failed)?;
+    if env.comm().is_root() {
+        let mut out = std::io::stdout();
+        if json {
+            let text =
+                serde_json::to_string_pretty(&report).map_err(|e| Failure::Failed(Box::new(e)))?;
+            let _ = writeln!(out, "{text}");
+        } else {
+            let _ = writeln!(
+                out,
+                "grid {} x {}; {}; {} constraint / {} Stokes iterations, residual {:.1e}, {:.3} s",
+                report.cells[0],
+                report.cells[1],
+                report.fluid_model,
+                report.constraint_iterations,
+                report.stokes_iterations,
+                report.constraint_residual,
+                report.wall_time_seconds
+            );
+            let _ = writeln!(out, "particle  force_x (N/m)  force_y (N/m)  torque (N m/m)  vx (m/s)       vy (m/s)       omega (rad/s)");
+            for p in &report.particles {
+                let _ = writeln!(
+                    out,
+                    "{:8}  {:+.6e}  {:+.6e}  {:+.6e}   {:+.6e}  {:+.6e}  {:+.6e}",
+                    p.index,
+                    p.force[0],
+                    p.force[1],
+                    p.torque,
+                    p.velocity[0],
+                    p.velocity[1],
+                    p.angular_velocity
+                );
+            }
+        }
+    }
+    Ok(())
 }
 
 /// `depsim bench`.

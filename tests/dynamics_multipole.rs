@@ -4,6 +4,7 @@
 //! keeps the qualitative physics: similar pairs chain along the field, turning clockwise from
 //! θ = 45°; dissimilar pairs end across it, turning counter-clockwise (DESIGN §5).
 
+use decomposition::{Comm, Environment};
 use depsim::geometry::{Circle, Pose, Vec2};
 use depsim::physics::multipole::{Cylinder, MultipoleSolution};
 use depsim::physics::repulsion::Repulsion;
@@ -73,6 +74,7 @@ fn pair(s1: f64, s2: f64) -> Vec<Particle> {
 }
 
 fn simulate(
+    comm: &Comm,
     ps: Vec<Particle>,
     dir: &std::path::Path,
     end: f64,
@@ -98,9 +100,9 @@ fn simulate(
         checkpoint_every: Some(0.5),
         dir: dir.to_path_buf(),
         scene_text: "multipole pair".into(),
-        root: true,
     };
     run(
+        comm,
         &mut model,
         &mut stepper,
         &cfg,
@@ -124,15 +126,22 @@ fn scratch(name: &str) -> std::path::PathBuf {
     d
 }
 
+/// MPI is initialised once per process, so the cases share one test.
 #[test]
-fn similar_pairs_chain_along_the_field_and_dissimilar_ones_across_it() {
+fn run_loop_with_multipole_forces() {
+    let env = Environment::init().unwrap();
+    similar_pairs_chain_along_the_field_and_dissimilar_ones_across_it(env.comm());
+    restart_from_a_checkpoint_repeats_the_run_byte_for_byte(env.comm());
+}
+
+fn similar_pairs_chain_along_the_field_and_dissimilar_ones_across_it(comm: &Comm) {
     for (s1, s2, target, sense) in [
         (1e-5, 1e-5, 0.0, -1.0),
         (1e-3, 1e-3, 0.0, -1.0),
         (1e-3, 1e-5, 90.0, 1.0),
     ] {
         let dir = scratch("chain");
-        let s = simulate(pair(s1, s2), &dir, 5.0, None);
+        let s = simulate(comm, pair(s1, s2), &dir, 5.0, None);
         let first = pair_angle(&s, 1) - 45.0;
         let last = pair_angle(&s, s.history.len() - 1);
         assert!(first * sense > 0.0, "σ = ({s1}, {s2}): first turn {first}°");
@@ -149,12 +158,11 @@ fn similar_pairs_chain_along_the_field_and_dissimilar_ones_across_it() {
     }
 }
 
-#[test]
-fn restart_from_a_checkpoint_repeats_the_run_byte_for_byte() {
+fn restart_from_a_checkpoint_repeats_the_run_byte_for_byte(comm: &Comm) {
     let full = scratch("full");
-    simulate(pair(1e-5, 1e-5), &full, 2.0, None);
+    simulate(comm, pair(1e-5, 1e-5), &full, 2.0, None);
     let cut = scratch("cut");
-    simulate(pair(1e-5, 1e-5), &cut, 1.2, None);
+    simulate(comm, pair(1e-5, 1e-5), &cut, 1.2, None);
     // A run killed at t = 1.2 before its final checkpoint: it left the one at t = 1.0 and
     // trajectory rows past it. Resume from the newest checkpoint to the full end time.
     std::fs::remove_file(Checkpoint::newest(&cut).unwrap()).unwrap();
@@ -165,7 +173,7 @@ fn restart_from_a_checkpoint_repeats_the_run_byte_for_byte() {
     )
     .unwrap();
     assert_eq!(ck.header.time, 1.0);
-    simulate(pair(1e-5, 1e-5), &cut, 2.0, Some(&ck));
+    simulate(comm, pair(1e-5, 1e-5), &cut, 2.0, Some(&ck));
     let a = std::fs::read(full.join("trajectories.csv")).unwrap();
     let b = std::fs::read(cut.join("trajectories.csv")).unwrap();
     assert!(

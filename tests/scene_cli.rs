@@ -1,5 +1,5 @@
-//! The `depsim` binary: `check` lists every problem and exits 2; subcommands whose physics is
-//! not yet built validate their scene first and then exit 3 without writing anything; under
+//! The `depsim` binary: `check` lists every problem and exits 2; `bench`, not yet built,
+//! exits 3 without writing anything; under
 //! `mpirun` only rank 0 speaks.
 
 use std::path::{Path, PathBuf};
@@ -102,14 +102,7 @@ fn check_accepts_a_valid_scene() {
 #[test]
 fn unavailable_computations_say_so_and_exit_3() {
     let dir = scratch("na");
-    let scene = input("paper/2c.toml");
-    for args in [
-        vec!["run"],
-        vec!["run", &scene],
-        vec!["velocities", &scene],
-        vec!["bench"],
-        vec!["bench", "electric"],
-    ] {
+    for args in [vec!["bench"], vec!["bench", "electric"]] {
         let out = depsim(&args, &dir);
         assert_eq!(out.status.code(), Some(3), "{args:?}");
         assert!(out.stdout.is_empty(), "{args:?}: no results on stdout");

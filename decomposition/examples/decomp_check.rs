@@ -152,7 +152,8 @@ fn main() {
     let min_width = (0..comm.size()).map(|r| part.range(r).len()).min().unwrap();
     let mut pts = PointSet::new(1);
     let n_points = 200u64;
-    for id in 0..n_points {
+    // Pushed in descending id order: migration must leave them sorted on any rank count.
+    for id in (0..n_points).rev() {
         let x = (id as f64 + 0.5) / n_points as f64;
         let col = (x / h).floor() as usize;
         if part.owner(col) == comm.rank() {
@@ -161,13 +162,21 @@ fn main() {
     }
     for k in 0..pts.len() {
         let shift = ((pts.ids[k] % 5) as f64 / 5.0) * (min_width as f64 * h) * 0.99;
-        pts.pos[2 * k] = (pts.pos[2 * k] + shift).rem_euclid(1.0);
+        // Past x = 1 on purpose: migration wraps periodic positions.
+        pts.pos[2 * k] += shift;
     }
     let cells = Arc::new(Layout::new(&part, comm.rank(), ny, Stagger::Cell, g, true).unwrap());
     if let Err(e) = pts.migrate(comm, &cells, h) {
         failures.push(format!("migrate: {e}"));
     }
     for k in 0..pts.len() {
+        if !(0.0..1.0).contains(&pts.pos[2 * k]) {
+            failures.push(format!(
+                "point {} not wrapped: x = {}",
+                pts.ids[k],
+                pts.pos[2 * k]
+            ));
+        }
         let col = (pts.pos[2 * k] / h).floor() as usize;
         if part.owner(col.min(nx - 1)) != comm.rank() {
             failures.push(format!(

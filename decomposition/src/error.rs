@@ -19,6 +19,8 @@ pub enum DecompositionError {
     },
     /// A point's position is not finite.
     PointNotFinite { id: u64 },
+    /// Another rank's points could not migrate (that rank reports which and why).
+    PeerFailed,
     /// MPI could not be initialised (or was initialised twice).
     MpiInit,
 }
@@ -42,6 +44,7 @@ impl fmt::Display for DecompositionError {
                  neighbouring slab in one step"
             ),
             Self::PointNotFinite { id } => write!(f, "point {id} has a non-finite position"),
+            Self::PeerFailed => write!(f, "points on another rank could not migrate"),
             Self::MpiInit => write!(f, "MPI could not be initialised"),
         }
     }

@@ -38,6 +38,22 @@ impl PointSet {
         self.ids.is_empty()
     }
 
+    /// Orders the points by id (what [`PointSet::migrate`] leaves them in).
+    pub fn sort_by_id(&mut self) {
+        let mut order: Vec<usize> = (0..self.len()).collect();
+        order.sort_by_key(|&k| self.ids[k]);
+        let st = self.stride;
+        self.ids = order.iter().map(|&k| self.ids[k]).collect();
+        self.pos = order
+            .iter()
+            .flat_map(|&k| [self.pos[2 * k], self.pos[2 * k + 1]])
+            .collect();
+        self.data = order
+            .iter()
+            .flat_map(|&k| self.data[k * st..(k + 1) * st].iter().copied())
+            .collect();
+    }
+
     pub fn push(&mut self, id: u64, x: f64, y: f64, payload: &[f64]) {
         assert_eq!(payload.len(), self.stride);
         self.ids.push(id);
@@ -46,7 +62,8 @@ impl PointSet {
     }
 
     /// Sends every point to the rank owning the cell column of its x (cell width `h`,
-    /// periodic wrap when `layout.periodic_x`). `layout` is any field layout on the grid.
+    /// periodic wrap when `layout.periodic_x`, which also brings the positions back into
+    /// `[0, nx h)`). `layout` is any field layout on the grid.
     pub fn migrate(
         &mut self,
         comm: &Comm,
@@ -94,17 +111,18 @@ impl PointSet {
         let failed = comm.any(owners.is_err());
         let owners = match owners {
             Ok(o) if !failed => o,
-            Ok(_) => {
-                return Err(DecompositionError::PointTooFar {
-                    id: u64::MAX,
-                    x: f64::NAN,
-                    owner: usize::MAX,
-                    rank: me,
-                })
-            }
+            Ok(_) => return Err(DecompositionError::PeerFailed),
             Err(e) => return Err(e),
         };
+        // Periodic images are brought back into [0, nx h), where the owner stores them.
+        if layout.periodic_x {
+            let period = ncols as f64 * h;
+            for k in 0..self.len() {
+                self.pos[2 * k] = self.pos[2 * k].rem_euclid(period);
+            }
+        }
         if p == 1 {
+            self.sort_by_id();
             return Ok(());
         }
         let rec = 2 + self.stride;

@@ -174,14 +174,19 @@ impl Checkpoint {
     pub fn newest(dir: &Path) -> Result<PathBuf, CheckpointError> {
         let entries =
             std::fs::read_dir(dir).map_err(|e| CheckpointError::Io(dir.to_path_buf(), e))?;
+        let step = |p: &Path| -> Option<u64> {
+            let name = p.file_name()?.to_str()?;
+            name.strip_prefix("checkpoint_")?
+                .strip_suffix(".bin")?
+                .parse()
+                .ok()
+        };
         entries
             .filter_map(Result::ok)
             .map(|e| e.path())
-            .filter(|p| {
-                let name = p.file_name().and_then(|n| n.to_str()).unwrap_or("");
-                name.starts_with("checkpoint_") && name.ends_with(".bin")
-            })
-            .max()
+            .filter_map(|p| step(&p).map(|s| (s, p)))
+            .max_by_key(|(s, _)| *s)
+            .map(|(_, p)| p)
             .ok_or_else(|| CheckpointError::NoCheckpoint(dir.to_path_buf()))
     }
 }

@@ -8,6 +8,7 @@ pub mod checkpoint;
 pub mod commands;
 pub mod coupled;
 pub mod electric_forces;
+pub mod hydro_mobility;
 pub mod log;
 pub mod output;
 pub mod run;

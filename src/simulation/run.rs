@@ -11,6 +11,7 @@ use super::checkpoint::{fingerprint, Checkpoint, Header};
 use super::coupled::{CoupledModel, ForceSolver, MobilitySolver, SavedArray};
 use super::stepper::{BodyState, Evaluation, Heun, StepError};
 use super::trajectory;
+use decomposition::Comm;
 use std::path::PathBuf;
 
 #[derive(Debug, Clone)]
@@ -20,8 +21,6 @@ pub struct RunConfig {
     pub checkpoint_every: Option<f64>,
     pub dir: PathBuf,
     pub scene_text: String,
-    /// Rank 0: the one that writes trajectories and checkpoints.
-    pub root: bool,
 }
 
 #[derive(Debug, Clone, PartialEq)]
@@ -75,9 +74,56 @@ fn unflatten(states: &[f64], evals: &[f64]) -> (Vec<BodyState>, Vec<Evaluation>)
     (s, e)
 }
 
-/// Runs to `cfg.end`, from the start or from `restart`. `on_output` writes fields at each
-/// output time (collectively on all ranks).
+/// Rank 0's I/O outcome on every rank, so that no rank goes on into a collective call that
+/// another has left.
+fn agree<T>(comm: &Comm, local: Result<T, String>) -> Result<T, String> {
+    let failed = comm.any(local.is_err());
+    match local {
+        Ok(_) if failed => {
+            Err("rank 0 could not write the run's files (its message says why)".into())
+        }
+        other => other,
+    }
+}
+
+/// Checks a checkpoint's contents against the scene before anything is restored.
+fn check_restart(ck: &Checkpoint, particles: usize, cfg: &RunConfig) -> Result<(), String> {
+    let h = &ck.header;
+    let len = |n: &str| ck.array(n).map(<[f64]>::len);
+    if len("states") != Some(3 * particles) || len("current") != Some(6 * particles) {
+        return Err(format!(
+            "checkpoint holds {:?} state and {:?} evaluation values; the scene's {particles} particles need {} and {}",
+            len("states"),
+            len("current"),
+            3 * particles,
+            6 * particles
+        ));
+    }
+    let finite = ["states", "current"]
+        .iter()
+        .all(|n| ck.array(n).unwrap().iter().all(|v| v.is_finite()));
+    if !(finite && h.time.is_finite() && h.next_dt.is_finite() && h.next_dt > 0.0) {
+        return Err(
+            "checkpoint holds non-finite or non-positive values (time, step size or states)".into(),
+        );
+    }
+    if h.time >= cfg.end {
+        return Err(format!(
+            "the run is already complete: the checkpoint is at t = {} s, the scene ends at {} s",
+            h.time, cfg.end
+        ));
+    }
+    if (h.next_output as f64 * cfg.output_every).min(cfg.end) <= h.time {
+        return Err("checkpoint's next output time is not after its time".into());
+    }
+    Ok(())
+}
+
+/// Runs to `cfg.end`, from the start or from `restart`. Collective: every rank calls it;
+/// rank 0 writes `trajectories.csv` and the checkpoints, `on_output` writes fields at each
+/// output time (collectively).
 pub fn run<F: ForceSolver, M: MobilitySolver>(
+    comm: &Comm,
     model: &mut CoupledModel<F, M>,
     stepper: &mut Heun,
     cfg: &RunConfig,
@@ -105,18 +151,8 @@ pub fn run<F: ForceSolver, M: MobilitySolver>(
     match restart {
         Some(ck) => {
             let h = &ck.header;
-            let missing = |n: &str| format!("checkpoint has no array `{n}`");
-            let (s, e) = unflatten(
-                ck.array("states").ok_or_else(|| missing("states"))?,
-                ck.array("current").ok_or_else(|| missing("current"))?,
-            );
-            if s.len() != model.particles.len() {
-                return Err(format!(
-                    "checkpoint holds {} particles, the scene {}",
-                    s.len(),
-                    model.particles.len()
-                ));
-            }
+            check_restart(ck, model.particles.len(), cfg)?;
+            let (s, e) = unflatten(ck.array("states").unwrap(), ck.array("current").unwrap());
             states = s;
             let saved = |prefix: &str| -> Vec<SavedArray> {
                 h.arrays
@@ -136,24 +172,33 @@ pub fn run<F: ForceSolver, M: MobilitySolver>(
             stepper.current = Some(e);
             stepper.dt = h.next_dt;
             (t, step, k_out, k_ck) = (h.time, h.step, h.next_output, h.next_checkpoint);
-            if cfg.root {
-                trajectory::truncate_after(&traj, t).map_err(io)?;
-            }
+            let cut = if comm.is_root() {
+                trajectory::truncate_after(&traj, t).map_err(io)
+            } else {
+                Ok(())
+            };
+            agree(comm, cut)?;
         }
         None => {
             (t, step, k_out, k_ck) = (0.0, 0, 0, 1);
-            if cfg.root && traj.exists() {
-                std::fs::remove_file(&traj).map_err(io)?;
-            }
+            let clear = if comm.is_root() && traj.exists() {
+                std::fs::remove_file(&traj).map_err(io)
+            } else {
+                Ok(())
+            };
+            agree(comm, clear)?;
         }
     }
     loop {
         let t_out = (k_out as f64 * cfg.output_every).min(cfg.end);
         if t == t_out {
             let evals = stepper.current(model, t, &states)?.to_vec();
-            if cfg.root {
-                trajectory::append(&traj, &trajectory::rows(t, &states, &evals)).map_err(io)?;
-            }
+            let rows = if comm.is_root() {
+                trajectory::append(&traj, &trajectory::rows(t, &states, &evals)).map_err(io)
+            } else {
+                Ok(())
+            };
+            agree(comm, rows)?;
             on_output(t, &states, &evals, model)?;
             summary.history.push((t, states.clone(), evals));
             k_out += 1;
@@ -162,22 +207,21 @@ pub fn run<F: ForceSolver, M: MobilitySolver>(
             if t == (k_ck as f64 * every).min(cfg.end) && t > 0.0 {
                 let evals = stepper.current(model, t, &states)?.to_vec();
                 k_ck += 1;
-                if cfg.root {
+                // Saving may gather distributed solver state: every rank takes part.
+                let force_state = model.forces.save();
+                let mobility_state = model.mobility.save();
+                let written = if comm.is_root() {
                     let mut arrays: Vec<SavedArray> = vec![
                         ("states".into(), flatten_states(&states)),
                         ("current".into(), flatten_evals(&evals)),
                     ];
                     arrays.extend(
-                        model
-                            .forces
-                            .save()
+                        force_state
                             .into_iter()
                             .map(|(n, a)| (format!("force.{n}"), a)),
                     );
                     arrays.extend(
-                        model
-                            .mobility
-                            .save()
+                        mobility_state
                             .into_iter()
                             .map(|(n, a)| (format!("mobility.{n}"), a)),
                     );
@@ -195,8 +239,12 @@ pub fn run<F: ForceSolver, M: MobilitySolver>(
                         arrays: arrays.into_iter().map(|(_, a)| a).collect(),
                     }
                     .write(&cfg.dir)
-                    .map_err(|e| e.to_string())?;
-                }
+                    .map(|_| ())
+                    .map_err(|e| e.to_string())
+                } else {
+                    Ok(())
+                };
+                agree(comm, written)?;
             }
         }
         if t >= cfg.end {
@@ -208,6 +256,7 @@ pub fn run<F: ForceSolver, M: MobilitySolver>(
         }
         let s = stepper.step(model, t, &mut states, target - t).map_err(|e| match e {
             StepError::Model(m) => m,
+            StepError::NonFinite { time } => format!("t = {time:e} s: the step's error estimate is not finite (velocities blew up)"),
             StepError::StepTooSmall { time, dt } => {
                 format!("t = {time:e} s: the time step fell to {dt:e} s, below the minimum; the particle motion is too stiff for [time] settings")
             }

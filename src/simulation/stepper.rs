@@ -59,7 +59,14 @@ pub struct StepControl {
 #[derive(Debug, Clone, PartialEq)]
 pub enum StepError<E> {
     Model(E),
-    StepTooSmall { time: f64, dt: f64 },
+    StepTooSmall {
+        time: f64,
+        dt: f64,
+    },
+    /// The error estimate is not finite (the rates blew up between the two stages).
+    NonFinite {
+        time: f64,
+    },
 }
 
 /// An accepted step.
@@ -95,6 +102,10 @@ fn advance(states: &[BodyState], rates: &[Evaluation], dt: f64) -> Vec<BodyState
 
 impl Heun {
     pub fn new(control: StepControl) -> Self {
+        assert!(
+            control.min_step > 0.0,
+            "a zero minimum step lets rejections stall the run"
+        );
         Self {
             control,
             dt: control.max_step,
@@ -142,7 +153,15 @@ impl Heun {
             .current(model, time, states)
             .map_err(StepError::Model)?
             .to_vec();
-        let mut dt = self.dt.min(self.bound(model, &k1)).min(limit);
+        if limit.is_nan() || limit <= 0.0 {
+            return Err(StepError::StepTooSmall { time, dt: limit });
+        }
+        let mut dt = self.dt.min(self.bound(model, &k1));
+        // Take the whole remaining interval when the step falls just short of it, rather than
+        // leave a sliver of a step (round-off in `t + dt`) that costs two full evaluations.
+        if dt >= 0.99 * limit {
+            dt = limit;
+        }
         let mut rejected = 0;
         loop {
             if dt < self.control.min_step && dt < limit {
@@ -160,6 +179,9 @@ impl Heun {
                     0.5 * dt * (b.angular_velocity - a.angular_velocity).abs() * l
                 });
                 err = err.max(dx).max(da);
+                if !(dx.is_finite() && da.is_finite()) {
+                    return Err(StepError::NonFinite { time });
+                }
             }
             let factor = if err > 0.0 {
                 (0.9 * (self.control.tolerance / err).sqrt()).clamp(0.2, 2.0)
@@ -246,7 +268,7 @@ mod tests {
     fn fixed_steps_converge_at_second_order() {
         let fixed = |dt: f64| StepControl {
             max_step: dt,
-            min_step: 0.0,
+            min_step: 1e-12,
             max_displacement: 1e9,
             max_rotation: 1e9,
             tolerance: 1e9,

@@ -2,10 +2,19 @@
 //! scene and the communicator and does its work collectively; rank 0 prints.
 
 pub mod forces;
+pub mod run;
+pub mod velocities;
 
 use crate::grid::SlabGrid;
 use crate::physics::electrostatics::ElectricOptions;
+use crate::physics::hydrodynamics::HydroOptions;
+use crate::physics::repulsion::Repulsion;
+use crate::physics::FluidModel;
+use crate::simulation::coupled::CoupledModel;
+use crate::simulation::electric_forces::ElectricForces;
+use crate::simulation::hydro_mobility::StokesMobility;
 use crate::simulation::scene::{Scene, MIN_COLUMNS_PER_RANK};
+use crate::simulation::stepper::Evaluation;
 use decomposition::{Comm, DecompositionError};
 
 /// The scene's grid cut into slabs over the ranks of `comm`.
@@ -20,5 +29,86 @@ pub fn electric_options(scene: &Scene) -> ElectricOptions {
         poisson_rtol: scene.solver.electric_tolerance * 1e-2,
         max_iters: scene.solver.max_iterations,
         ..ElectricOptions::default()
+    }
+}
+
+/// Rigid-body solver options from the scene's `[solver]` table.
+pub fn hydro_options(scene: &Scene) -> HydroOptions {
+    HydroOptions {
+        rtol: scene.solver.fluid_tolerance,
+        stokes_rtol: scene.solver.fluid_tolerance * 1e-2,
+        max_iterations: scene.solver.max_iterations,
+        ..HydroOptions::default()
+    }
+}
+
+/// The scene's repulsion, `None` when switched off (`strength = 0`).
+pub fn repulsion(scene: &Scene) -> Option<Repulsion> {
+    (scene.repulsion.strength > 0.0).then_some(Repulsion {
+        strength: scene.repulsion.strength,
+        range: scene.repulsion.range,
+    })
+}
+
+pub type Error = Box<dyn std::error::Error + Send + Sync>;
+
+/// The coupled electric + Stokes model of a scene, particles at their scene positions.
+pub fn coupled_model<'c>(
+    scene: &Scene,
+    comm: &'c Comm,
+    slab: &SlabGrid,
+) -> Result<CoupledModel<ElectricForces<'c>, StokesMobility<'c>>, Error> {
+    if scene.fluid.model == FluidModel::NavierStokes {
+        return Err("[fluid] model = \"navier-stokes\": coupling the transient flow solver to rigid particles is not yet \
+                    available; use \"stokes\" or \"auto\" (the particle Reynolds number of DEP motion is ~1e-4)"
+            .into());
+    }
+    let electric = ElectricForces::new(
+        comm,
+        slab,
+        scene.electric,
+        scene.fluid,
+        electric_options(scene),
+    )?;
+    let mobility = StokesMobility::new(comm, slab, &scene.fluid, hydro_options(scene))?;
+    let g = &scene.grid;
+    Ok(CoupledModel::new(
+        scene.particles.clone(),
+        electric,
+        mobility,
+        repulsion(scene),
+        g.width,
+        g.height,
+    ))
+}
+
+/// Largest particle Reynolds number `ρ |U| (2 a) / μ` of an evaluation (`a` the reach).
+pub fn reynolds_number(scene: &Scene, evals: &[Evaluation]) -> f64 {
+    let f = &scene.fluid;
+    scene
+        .particles
+        .iter()
+        .zip(evals)
+        .map(|(p, e)| {
+            f.density * e.velocity[0].hypot(e.velocity[1]) * 2.0 * p.shape.bounding_radius()
+                / f.viscosity
+        })
+        .fold(0.0, f64::max)
+}
+
+/// What `auto` picks, for the log; an error when `auto` would need Navier–Stokes.
+pub fn check_reynolds(scene: &Scene, re: f64) -> Result<String, Error> {
+    const STOKES_LIMIT: f64 = 1e-2;
+    if re < STOKES_LIMIT || scene.fluid.model == FluidModel::Stokes {
+        Ok(format!(
+            "fluid model: Stokes (particle Reynolds number {re:.1e})"
+        ))
+    } else {
+        Err(format!(
+            "[fluid] model = \"auto\": the particle Reynolds number {re:.2e} is above {STOKES_LIMIT:e}, which needs \
+             Navier–Stokes coupling of rigid particles, not yet available; set model = \"stokes\" to accept the \
+             quasi-static approximation"
+        )
+        .into())
     }
 }

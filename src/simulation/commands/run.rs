@@ -1,0 +1,268 @@
+//! `depsim run [SCENE] [--restart DIR]`: the coupled DEP dynamics in time, with its outputs.
+//!
+//! Each step: electric solve (warm-started) → Maxwell-stress force and torque → repulsion and
+//! external loads → rigid velocities (Stokes) → Heun update of positions and angles, with the
+//! adaptive step of [`crate::simulation::stepper`]. At each output time: a row per particle in
+//! `trajectories.csv`, and, as `[output]` asks, an HDF5 snapshot (φ, |E|, u, v, p, particles,
+//! markers with tractions; `fields.xmf` for ParaView) and a PNG of |E| with the particles.
+//! Checkpoints every `checkpoint_every`; at the end a summary, a pair-angle plot and a
+//! trajectory plot.
+
+use super::{check_reynolds, coupled_model, reynolds_number, slab_grid, Error};
+use crate::simulation::checkpoint::{fingerprint, Checkpoint};
+use crate::simulation::coupled::CoupledModel;
+use crate::simulation::electric_forces::ElectricForces;
+use crate::simulation::hydro_mobility::StokesMobility;
+use crate::simulation::log::Log;
+use crate::simulation::output::{
+    plot_cell_field, plot_lines, Arrow, FieldData, FieldPlot, LinePlot, MarkerData, MarkerQuantity,
+    Outline, OutputSeries, ParticleRecord, RunInfo, Series, Snapshot,
+};
+use crate::simulation::run::{run as run_loop, RunConfig, RunSummary};
+use crate::simulation::scene::Scene;
+use crate::simulation::stepper::{BodyState, Evaluation, Heun, StepControl};
+use crate::simulation::summary;
+use decomposition::Comm;
+use std::path::{Path, PathBuf};
+
+type Model<'c> = CoupledModel<ElectricForces<'c>, StokesMobility<'c>>;
+
+/// The stepper limits of a scene: `[time]` bounds, a local error tolerance of 1e-3 cells.
+pub fn step_control(scene: &Scene) -> StepControl {
+    let h = scene.grid.h;
+    StepControl {
+        max_step: scene.time.max_step,
+        min_step: 1e-9 * scene.time.max_step,
+        max_displacement: scene.time.max_displacement * h,
+        max_rotation: scene.time.max_rotation,
+        tolerance: 1e-3 * h,
+    }
+}
+
+pub fn run(
+    scene: &Scene,
+    restart: Option<&Path>,
+    comm: &Comm,
+    log: &Log,
+) -> Result<RunSummary, Error> {
+    let dir: PathBuf = restart.map_or_else(|| scene.output.directory.clone(), Path::to_path_buf);
+    let checkpoint = match restart {
+        Some(d) => {
+            let path = Checkpoint::newest(d)?;
+            log.info(format_args!("restarting from {}", path.display()));
+            Some(Checkpoint::read(&path, &fingerprint(&scene.text))?)
+        }
+        None => None,
+    };
+    if comm.is_root() {
+        std::fs::create_dir_all(&dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    }
+    comm.barrier();
+    let slab = slab_grid(scene, comm)?;
+    let mut model = coupled_model(scene, comm, &slab)?;
+    let mut stepper = Heun::new(step_control(scene));
+    let cfg = RunConfig {
+        end: scene.time.end,
+        output_every: scene.output.every,
+        checkpoint_every: scene.output.checkpoint_every,
+        dir: dir.clone(),
+        scene_text: scene.text.clone(),
+    };
+    let run_info = RunInfo::new(scene.text.clone());
+    let mut series = match (&checkpoint, scene.output.fields) {
+        (_, false) => None,
+        (Some(ck), true) => Some(OutputSeries::resume(
+            comm,
+            &dir,
+            &scene.grid,
+            run_info,
+            ck.header.time,
+        )?),
+        (None, true) => Some(OutputSeries::new(comm, &dir, &scene.grid, run_info)?),
+    };
+    let progress = log.progress(scene.time.end);
+    let mut said_model = false;
+    let mut index = checkpoint
+        .as_ref()
+        .map_or(0, |ck| ck.header.next_output as usize);
+    let summary = run_loop(
+        comm,
+        &mut model,
+        &mut stepper,
+        &cfg,
+        checkpoint.as_ref(),
+        |t, states, evals, model| {
+            if !said_model {
+                let m = check_reynolds(scene, reynolds_number(scene, evals))
+                    .map_err(|e| e.to_string())?;
+                log.info(m);
+                said_model = true;
+            }
+            let step = index as u64;
+            if let Some(series) = series.as_mut() {
+                write_snapshot(comm, series, t, step, states, evals, model)
+                    .map_err(|e| e.to_string())?;
+            }
+            if scene.output.png {
+                draw_snapshot(
+                    scene,
+                    comm,
+                    &dir.join(format!("snapshot_{index:06}.png")),
+                    t,
+                    model,
+                )
+                .map_err(|e| e.to_string())?;
+            }
+            index += 1;
+            Ok(())
+        },
+        |t| progress.set_time(t, 0.0),
+    )?;
+    progress.finish();
+    if scene.output.png && comm.is_root() && summary.history.len() > 1 {
+        plots(&dir, &summary)?;
+    }
+    if comm.is_root() {
+        eprint!("{}", summary::render(&summary));
+    }
+    Ok(summary)
+}
+
+fn write_snapshot(
+    comm: &Comm,
+    series: &mut OutputSeries,
+    time: f64,
+    step: u64,
+    states: &[BodyState],
+    evals: &[Evaluation],
+    model: &Model,
+) -> Result<(), Error> {
+    let el = model
+        .forces
+        .last
+        .as_ref()
+        .ok_or("no electric solution at an output time")?;
+    let hy = model
+        .mobility
+        .last
+        .as_ref()
+        .ok_or("no flow solution at an output time")?;
+    let fields = [
+        FieldData::new("phi", "V", &el.potential),
+        FieldData::new("E_magnitude", "V/m", &el.field_magnitude),
+        FieldData::new("u", "m/s", &hy.u),
+        FieldData::new("v", "m/s", &hy.v),
+        FieldData::new("p", "Pa", &hy.p),
+    ];
+    let particles = ParticleRecord::all(states, evals);
+    // Electric markers are replicated: rank 0 hands them to the gathering writer.
+    let mine: &[_] = if comm.is_root() { &el.markers } else { &[] };
+    let ids: Vec<u64> = mine
+        .iter()
+        .map(|m| ((m.particle as u64) << 32) | m.index as u64)
+        .collect();
+    let positions: Vec<f64> = mine.iter().flat_map(|m| m.position).collect();
+    let traction: Vec<f64> = mine.iter().flat_map(|m| m.traction).collect();
+    let markers = MarkerData {
+        ids: &ids,
+        positions: &positions,
+        quantities: vec![MarkerQuantity {
+            name: "traction",
+            unit: "N/m^2",
+            components: 2,
+            values: &traction,
+        }],
+    };
+    series.write_step(
+        comm,
+        &Snapshot {
+            time,
+            step,
+            fields: &fields,
+            particles: &particles,
+            markers: Some(&markers),
+        },
+    )?;
+    Ok(())
+}
+
+fn draw_snapshot(
+    scene: &Scene,
+    comm: &Comm,
+    path: &Path,
+    t: f64,
+    model: &Model,
+) -> Result<(), Error> {
+    let el = model
+        .forces
+        .last
+        .as_ref()
+        .ok_or("no electric solution at an output time")?;
+    let outlines: Vec<Outline> = model.particles.iter().map(Outline::of_particle).collect();
+    let arrows: Vec<Arrow> = if comm.is_root() {
+        el.markers
+            .iter()
+            .step_by(4)
+            .map(|m| Arrow {
+                at: m.position,
+                vector: m.traction,
+            })
+            .collect()
+    } else {
+        Vec::new()
+    };
+    let title = format!("|E| at t = {t:.3} s");
+    let style = FieldPlot {
+        title: &title,
+        label: "|E| (V/m)",
+        outlines: &outlines,
+        ..FieldPlot::default()
+    };
+    plot_cell_field(
+        comm,
+        path,
+        &scene.grid,
+        &el.field_magnitude,
+        &arrows,
+        &style,
+    )?;
+    Ok(())
+}
+
+/// Pair angle against time and the particles' paths (µm), rank 0.
+fn plots(dir: &Path, summary: &RunSummary) -> Result<(), Error> {
+    let n = summary.history[0].1.len();
+    if n >= 2 {
+        let angles = summary::pair_angles(summary);
+        let s = [Series {
+            label: "particles 0-1",
+            points: &angles,
+        }];
+        plot_lines(
+            &dir.join("pair_angle.png"),
+            &LinePlot::new("Line of centres", "t (s)", "angle from the field (deg)", &s),
+        )?;
+    }
+    let paths: Vec<Vec<(f64, f64)>> = (0..n)
+        .map(|k| {
+            summary
+                .history
+                .iter()
+                .map(|(_, s, _)| (s[k].center[0] * 1e6, s[k].center[1] * 1e6))
+                .collect()
+        })
+        .collect();
+    let labels: Vec<String> = (0..n).map(|k| format!("particle {k}")).collect();
+    let s: Vec<Series> = paths
+        .iter()
+        .zip(&labels)
+        .map(|(p, l)| Series {
+            label: l,
+            points: p,
+        })
+        .collect();
+    let mut plot = LinePlot::new("Trajectories", "x (µm)", "y (µm)", &s);
+    plot.equal_aspect = true;
+    plot_lines(&dir.join("trajectories.png"), &plot)?;
+    Ok(())
+}

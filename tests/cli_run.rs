@@ -1,0 +1,151 @@
+//! `depsim run` end to end on a small coupled scene: the same trajectories and HDF5 series
+//! from 1 and 2 ranks, and a run restarted from a checkpoint (on another rank count)
+//! repeating the uninterrupted one byte for byte.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+const BIN: &str = env!("CARGO_BIN_EXE_depsim");
+
+/// Two similar circles at 45°: they start turning clockwise toward the field.
+const SCENE: &str = r#"
+[domain]
+cells = [96, 96]
+[[particles]]
+shape = "circle"
+radius = 9.0
+center = [66.0, 66.0]
+conductivity = 1e-5
+[[particles]]
+shape = "circle"
+radius = 7.0
+center = [82.0, 82.0]
+conductivity = 1e-5
+[time]
+end = 0.1
+max_step = 0.05
+[output]
+directory = "out"
+every = 0.05
+checkpoint_every = 0.05
+"#;
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("depsim-cli-run-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(dir.join("scene.toml"), SCENE).unwrap();
+    dir
+}
+
+fn depsim(ranks: usize, dir: &Path, extra: &[&str]) {
+    let out = Command::new("mpirun")
+        .args([
+            "--oversubscribe",
+            "-n",
+            &ranks.to_string(),
+            BIN,
+            "run",
+            "scene.toml",
+        ])
+        .args(extra)
+        .current_dir(dir)
+        .env("OMPI_ALLOW_RUN_AS_ROOT", "1")
+        .env("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1")
+        .output()
+        .expect("mpirun not found: install OpenMPI (scripts/setup.sh)");
+    assert!(
+        out.status.success(),
+        "{ranks} ranks {extra:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
+fn same_h5(a: &Path, b: &Path) {
+    let out = Command::new("h5diff")
+        .args(["--exclude-path", "/run"])
+        .arg(a)
+        .arg(b)
+        .output()
+        .expect("h5diff (hdf5-tools)");
+    assert!(
+        out.status.success(),
+        "{} and {} differ: {}",
+        a.display(),
+        b.display(),
+        String::from_utf8_lossy(&out.stdout)
+    );
+}
+
+fn rows(dir: &Path) -> Vec<String> {
+    std::fs::read_to_string(dir.join("out/trajectories.csv"))
+        .unwrap()
+        .lines()
+        .map(str::to_string)
+        .collect()
+}
+
+#[test]
+fn coupled_run_is_rank_independent_and_restarts_bitwise() {
+    let (one, two) = (scratch("one"), scratch("two"));
+    depsim(1, &one, &[]);
+    depsim(2, &two, &[]);
+    let r = rows(&one);
+    assert_eq!(r[0], "time,particle,x,y,angle,vx,vy,omega,fx,fy,torque");
+    assert_eq!(
+        r.len(),
+        1 + 3 * 2,
+        "outputs at 0, 0.05, 0.1 s for 2 particles"
+    );
+    // Similar particles at 45° turn clockwise: the relative velocity of the small one has a
+    // negative component along θ̂ = (−1, 1)/√2.
+    let v: Vec<Vec<f64>> = r[1..3]
+        .iter()
+        .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
+        .collect();
+    let (dvx, dvy) = (v[1][5] - v[0][5], v[1][6] - v[0][6]);
+    assert!(
+        dvy - dvx < 0.0,
+        "relative velocity ({dvx:e}, {dvy:e}) is not clockwise"
+    );
+    assert_eq!(r, rows(&two), "trajectories differ between 1 and 2 ranks");
+    for k in 0..3 {
+        let f = format!("out/fields_{k:06}.h5");
+        same_h5(&one.join(&f), &two.join(&f));
+    }
+    // Kill after the t = 0.05 checkpoint: drop what came later, restart on 2 ranks.
+    let cut = scratch("cut");
+    std::fs::create_dir_all(cut.join("out")).unwrap();
+    for e in std::fs::read_dir(one.join("out")).unwrap() {
+        let p = e.unwrap().path();
+        std::fs::copy(&p, cut.join("out").join(p.file_name().unwrap())).unwrap();
+    }
+    let mut cks: Vec<PathBuf> = std::fs::read_dir(cut.join("out"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| {
+            p.file_name()
+                .unwrap()
+                .to_str()
+                .unwrap()
+                .starts_with("checkpoint_")
+        })
+        .collect();
+    cks.sort();
+    assert_eq!(cks.len(), 2, "checkpoints at 0.05 and 0.1 s: {cks:?}");
+    std::fs::remove_file(&cks[1]).unwrap();
+    std::fs::remove_file(cut.join("out/fields_000002.h5")).unwrap();
+    depsim(2, &cut, &["--restart", "out"]);
+    assert_eq!(rows(&cut), r, "restarted trajectories differ");
+    same_h5(
+        &one.join("out/fields_000002.h5"),
+        &cut.join("out/fields_000002.h5"),
+    );
+    assert_eq!(
+        std::fs::read(one.join("out/fields.xmf")).unwrap(),
+        std::fs::read(cut.join("out/fields.xmf")).unwrap()
+    );
+    for d in [one, two, cut] {
+        std::fs::remove_dir_all(d).unwrap();
+    }
+}

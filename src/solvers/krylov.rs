@@ -98,8 +98,23 @@ pub struct KrylovReport {
 /// initial guess (warm start) on entry and the solution on exit.
 pub fn fgmres<V: Clone, S: Space<V>>(
     space: &S,
-    mut apply: impl FnMut(&V, &mut V),
+    apply: impl FnMut(&V, &mut V),
     mut precond: impl FnMut(&V, &mut V),
+    b: &V,
+    x: &mut V,
+    p: &KrylovParams,
+) -> KrylovReport {
+    fgmres_inexact(space, apply, |r, z, _| precond(r, z), b, x, p)
+}
+
+/// [`fgmres`] whose preconditioner also receives the current residual norm `|r_{k-1}|`, so
+/// that inner solves may be inexact: the error an inner solve leaves at step k enters the
+/// final residual scaled by about `|r_{k-1}|/|b|` (Simoncini & Szyld, SIAM J. Sci. Comput. 25,
+/// 2003), so its tolerance can grow as the outer residual falls.
+pub fn fgmres_inexact<V: Clone, S: Space<V>>(
+    space: &S,
+    mut apply: impl FnMut(&V, &mut V),
+    mut precond: impl FnMut(&V, &mut V, f64),
     b: &V,
     x: &mut V,
     p: &KrylovParams,
@@ -134,7 +149,7 @@ pub fn fgmres<V: Clone, S: Space<V>>(
         let mut k = 0;
         while k < m && its < p.max_iters {
             let mut zk = space.zeros_like(b);
-            precond(&v[k], &mut zk);
+            precond(&v[k], &mut zk, g[k].abs());
             let mut w = space.zeros_like(b);
             apply(&zk, &mut w);
             z.push(zk);

@@ -2,12 +2,11 @@
 //! state, reused across particle moves.
 
 use super::geometry::{owner_column, validate, InterfaceGeometry};
-use super::schur::fgmres_inexact;
 use super::schur::{Augmented, AugmentedSpace};
 use super::{ElectricError, ElectricOptions};
 use crate::grid::SlabGrid;
 use crate::physics::{ElectricParams, FluidParams, Particle};
-use crate::solvers::krylov::KrylovParams;
+use crate::solvers::krylov::{fgmres_inexact, KrylovParams};
 use crate::solvers::multigrid::{Multigrid, YBoundary};
 use decomposition::{Comm, Field, Layout, Stagger};
 use std::sync::Arc;

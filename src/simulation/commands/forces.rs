@@ -3,22 +3,18 @@
 //! φ, E, |E| and the boundary markers with their tractions (`forces.h5`) and a picture of
 //! |E| with the particle outlines and traction arrows (`forces.png`).
 
-use super::{electric_options, slab_grid};
+use super::{draw_field, electric_options, slab_grid, Error};
 use crate::physics::electrostatics::{ElectricSolution, ForcesReport};
 use crate::simulation::electric_forces::ElectricForces;
 use crate::simulation::output::{
-    plot_cell_field, write_snapshot, Arrow, FieldData, FieldPlot, MarkerData, MarkerQuantity,
-    Outline, ParticleRecord, RunInfo, Snapshot,
+    write_snapshot, FieldData, MarkerData, MarkerQuantity, ParticleRecord, RunInfo, Snapshot,
 };
 use crate::simulation::scene::Scene;
 use crate::simulation::stepper::{BodyState, Evaluation};
 use decomposition::Comm;
 
 /// Solves once and writes what the scene asks for; returns the report (same on all ranks).
-pub fn forces(
-    scene: &Scene,
-    comm: &Comm,
-) -> Result<ForcesReport, Box<dyn std::error::Error + Send + Sync>> {
+pub fn forces(scene: &Scene, comm: &Comm) -> Result<ForcesReport, Error> {
     let slab = slab_grid(scene, comm)?;
     let mut electric = ElectricForces::new(
         comm,
@@ -50,7 +46,7 @@ fn write_fields(
     comm: &Comm,
     sol: &ElectricSolution,
     path: &std::path::Path,
-) -> Result<(), Box<dyn std::error::Error + Send + Sync>> {
+) -> Result<(), Error> {
     let fields = [
         FieldData::new("phi", "V", &sol.potential),
         FieldData::new("E_x", "V/m", &sol.field_x),
@@ -131,37 +127,17 @@ fn draw(
     comm: &Comm,
     sol: &ElectricSolution,
     path: &std::path::Path,
-) -> Result<(), Box<dyn std::error::Error + Send + Sync>> {
-    let outlines: Vec<Outline> = scene.particles.iter().map(Outline::of_particle).collect();
-    // Every fourth marker's traction, from rank 0 (markers are replicated).
-    let arrows: Vec<Arrow> = if comm.is_root() {
-        sol.markers
-            .iter()
-            .step_by(4)
-            .map(|m| Arrow {
-                at: m.position,
-                vector: m.traction,
-            })
-            .collect()
-    } else {
-        Vec::new()
-    };
-    let style = FieldPlot {
-        title: "|E| and Maxwell-stress traction",
-        label: "|E| (V/m)",
-        outlines: &outlines,
-        view: Some(view(scene)),
-        ..FieldPlot::default()
-    };
-    plot_cell_field(
+) -> Result<(), Error> {
+    let title = "|E| and Maxwell-stress traction";
+    draw_field(
         comm,
         path,
         &scene.grid,
-        &sol.field_magnitude,
-        &arrows,
-        &style,
-    )?;
-    Ok(())
+        &scene.particles,
+        sol,
+        title,
+        Some(view(scene)),
+    )
 }
 
 /// A square view on the particles with a margin of their largest size, inside the domain.

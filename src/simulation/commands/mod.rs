@@ -6,13 +6,14 @@ pub mod run;
 pub mod velocities;
 
 use crate::grid::SlabGrid;
-use crate::physics::electrostatics::ElectricOptions;
+use crate::physics::electrostatics::{ElectricOptions, ElectricSolution};
 use crate::physics::hydrodynamics::HydroOptions;
 use crate::physics::repulsion::Repulsion;
 use crate::physics::FluidModel;
 use crate::simulation::coupled::CoupledModel;
 use crate::simulation::electric_forces::ElectricForces;
 use crate::simulation::hydro_mobility::StokesMobility;
+use crate::simulation::output::{plot_cell_field, Arrow, FieldPlot, Outline};
 use crate::simulation::scene::{Scene, MIN_COLUMNS_PER_RANK};
 use crate::simulation::stepper::Evaluation;
 use decomposition::{Comm, DecompositionError};
@@ -111,4 +112,40 @@ pub fn check_reynolds(scene: &Scene, re: f64) -> Result<String, Error> {
         )
         .into())
     }
+}
+
+/// |E| with the particle outlines and every fourth marker's Maxwell-stress traction
+/// (collective; rank 0 draws). `view`: the part of the domain shown, metres.
+pub fn draw_field(
+    comm: &Comm,
+    path: &std::path::Path,
+    grid: &crate::grid::Grid,
+    particles: &[crate::physics::Particle],
+    sol: &ElectricSolution,
+    title: &str,
+    view: Option<[f64; 4]>,
+) -> Result<(), Error> {
+    let outlines: Vec<Outline> = particles.iter().map(Outline::of_particle).collect();
+    // Markers are replicated: rank 0's copy is drawn.
+    let arrows: Vec<Arrow> = if comm.is_root() {
+        sol.markers
+            .iter()
+            .step_by(4)
+            .map(|m| Arrow {
+                at: m.position,
+                vector: m.traction,
+            })
+            .collect()
+    } else {
+        Vec::new()
+    };
+    let style = FieldPlot {
+        title,
+        label: "|E| (V/m)",
+        outlines: &outlines,
+        view,
+        ..FieldPlot::default()
+    };
+    plot_cell_field(comm, path, grid, &sol.field_magnitude, &arrows, &style)?;
+    Ok(())
 }

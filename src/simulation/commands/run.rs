@@ -8,15 +8,15 @@
 //! Checkpoints every `checkpoint_every`; at the end a summary, a pair-angle plot and a
 //! trajectory plot.
 
-use super::{check_reynolds, coupled_model, reynolds_number, slab_grid, Error};
+use super::{check_reynolds, coupled_model, draw_field, reynolds_number, slab_grid, Error};
 use crate::simulation::checkpoint::{fingerprint, Checkpoint};
 use crate::simulation::coupled::CoupledModel;
 use crate::simulation::electric_forces::ElectricForces;
 use crate::simulation::hydro_mobility::StokesMobility;
 use crate::simulation::log::Log;
 use crate::simulation::output::{
-    plot_cell_field, plot_lines, Arrow, FieldData, FieldPlot, LinePlot, MarkerData, MarkerQuantity,
-    Outline, OutputSeries, ParticleRecord, RunInfo, Series, Snapshot,
+    plot_lines, FieldData, LinePlot, MarkerData, MarkerQuantity, OutputSeries, ParticleRecord,
+    RunInfo, Series, Snapshot,
 };
 use crate::simulation::run::{run as run_loop, RunConfig, RunSummary};
 use crate::simulation::scene::Scene;
@@ -202,35 +202,8 @@ fn draw_snapshot(
         .last
         .as_ref()
         .ok_or("no electric solution at an output time")?;
-    let outlines: Vec<Outline> = model.particles.iter().map(Outline::of_particle).collect();
-    let arrows: Vec<Arrow> = if comm.is_root() {
-        el.markers
-            .iter()
-            .step_by(4)
-            .map(|m| Arrow {
-                at: m.position,
-                vector: m.traction,
-            })
-            .collect()
-    } else {
-        Vec::new()
-    };
     let title = format!("|E| at t = {t:.3} s");
-    let style = FieldPlot {
-        title: &title,
-        label: "|E| (V/m)",
-        outlines: &outlines,
-        ..FieldPlot::default()
-    };
-    plot_cell_field(
-        comm,
-        path,
-        &scene.grid,
-        &el.field_magnitude,
-        &arrows,
-        &style,
-    )?;
-    Ok(())
+    draw_field(comm, path, &scene.grid, &model.particles, el, &title, None)
 }
 
 /// Pair angle against time and the particles' paths (µm), rank 0.

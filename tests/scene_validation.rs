@@ -471,6 +471,18 @@ fn ellipses_with_overlapping_bounding_circles_but_a_real_gap_are_accepted() {
 }
 
 #[test]
+fn cell_counts_must_coarsen_for_multigrid() {
+    // 150 = 2 x 75: the hierarchy stops at 75 x 75 = 5625 cells, above the 4096 a direct
+    // coarse solve takes; 160 = 5 x 32 halves down to 5 x 5.
+    let bad = BASE.replace("cells = [256, 256]", "cells = [150, 150]");
+    let e = errors(&bad);
+    assert!(e.has("domain.cells", "75 x 75"), "{e}");
+    assert_eq!(e.len(), 1, "{e}");
+    let good = BASE.replace("cells = [256, 256]", "cells = [160, 160]");
+    assert!(Scene::from_toml(&good, "t", &Limits::serial()).is_ok());
+}
+
+#[test]
 fn more_ranks_than_the_grid_allows() {
     // 256 columns, at least 4 per rank: 64 ranks fit, 65 do not.
     assert!(Scene::from_toml(BASE, "t", &Limits::new(64, 4)).is_ok());

@@ -176,6 +176,10 @@ fn domain(c: &mut Checker, d: Option<&RawDomain>, limits: &Limits) -> Option<Gri
         c.err("domain.cells", e.to_string());
         return None;
     }
+    if let Err(e) = crate::solvers::multigrid::check_coarsening(nx, ny) {
+        c.err("domain.cells", e.to_string());
+        return None;
+    }
     Some(Grid::new(width * UM, height * UM, nx, ny))
 }
 

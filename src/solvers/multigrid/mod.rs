@@ -45,6 +45,30 @@ pub enum MultigridError {
     NoGhost,
 }
 
+/// Size of the coarsest level the hierarchy reaches from `nx x ny` cells: levels halve while
+/// both counts are even and the level has more than 64 cells.
+pub fn coarsest(mut nx: usize, mut ny: usize) -> (usize, usize) {
+    while nx % 2 == 0 && ny % 2 == 0 && nx * ny > 64 {
+        (nx, ny) = (nx / 2, ny / 2);
+    }
+    (nx, ny)
+}
+
+/// Whether a direct coarse solve can take the coarsest level of `nx x ny` cells.
+pub fn check_coarsening(nx: usize, ny: usize) -> Result<(), MultigridError> {
+    let (cx, cy) = coarsest(nx, ny);
+    if cx * cy > MAX_COARSE {
+        return Err(MultigridError::CoarseTooLarge {
+            nx,
+            ny,
+            cx,
+            cy,
+            max: MAX_COARSE,
+        });
+    }
+    Ok(())
+}
+
 pub struct Multigrid {
     levels: Vec<Level>,
     coarse_lu: faer::linalg::solvers::PartialPivLu<f64>,
@@ -67,6 +91,7 @@ impl Multigrid {
             return Err(MultigridError::NoGhost);
         }
         let (nx0, ny0) = (layout.nx, layout.ny);
+        check_coarsening(nx0, ny0)?;
         let mut levels = vec![Level {
             layout: layout.clone(),
             nx: nx0,
@@ -110,16 +135,6 @@ impl Multigrid {
             });
         }
         let c = levels.last().unwrap();
-        let n = c.nx * c.ny;
-        if n > MAX_COARSE {
-            return Err(MultigridError::CoarseTooLarge {
-                nx: nx0,
-                ny: ny0,
-                cx: c.nx,
-                cy: c.ny,
-                max: MAX_COARSE,
-            });
-        }
         let coarse_lu = dense_operator(c).partial_piv_lu();
         Ok(Self {
             levels,

@@ -4,7 +4,7 @@
 #   qsub -v SCENE=inputs/paper/2c.toml[,WORK=/scratch/me/run2c] jobscripts/pbs.sh
 #
 # depsim decomposes the grid into slabs of whole columns, one slab per rank: use at most
-# (cells in x) / 4 ranks. Results do not depend on the rank count (bitwise), so pick it for
+# (cells in x) / 5 ranks. Results do not depend on the rank count (bitwise), so pick it for
 # speed only. One rank per core; depsim does not use threads.
 #
 #PBS -N depsim

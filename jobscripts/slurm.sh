@@ -4,7 +4,7 @@
 #   sbatch --ntasks=8 jobscripts/slurm.sh inputs/paper/2c.toml [WORK_DIR]
 #
 # depsim decomposes the grid into slabs of whole columns, one slab per rank: use at most
-# (cells in x) / 4 ranks. Results do not depend on the rank count (bitwise), so pick it for
+# (cells in x) / 5 ranks. Results do not depend on the rank count (bitwise), so pick it for
 # speed only. One rank per core; depsim does not use threads.
 #
 #SBATCH --job-name=depsim

@@ -582,7 +582,7 @@ fn angles_are_degrees_and_defaults_apply() {
     assert_eq!(s.particles[0].pose.angle, 0.0);
     assert_eq!((s.time.end, s.time.max_step), (5.0, 0.05));
     assert_eq!(s.output.checkpoint_every, None);
-    assert!((s.repulsion.range - 2.0 * s.grid.h).abs() < 1e-20);
+    assert!((s.repulsion.range - 4.0 * s.grid.h).abs() < 1e-20);
 }
 
 fn inputs() -> Vec<std::path::PathBuf> {

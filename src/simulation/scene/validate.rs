@@ -269,7 +269,7 @@ fn repulsion(c: &mut Checker, r: Option<&RawRepulsion>, h: Option<f64>) -> Optio
     let empty = RawRepulsion::default();
     let r = r.unwrap_or(&empty);
     let strength = c
-        .finite("repulsion.strength", r.strength.unwrap_or(1e-6))
+        .finite("repulsion.strength", r.strength.unwrap_or(1e-5))
         .and_then(|s| {
             if s >= 0.0 {
                 Some(s)
@@ -283,8 +283,10 @@ fn repulsion(c: &mut Checker, r: Option<&RawRepulsion>, h: Option<f64>) -> Optio
         });
     let range = match r.range {
         Some(v) => c.positive("repulsion.range", v, " µm").map(|v| v * UM),
-        // Two grid cells; unknown while the domain is invalid (then no scene is built).
-        None => Some(h.map_or(0.0, |h| 2.0 * h)),
+        // Four grid cells: the electric solver needs gaps of at least 2 cells between particles
+        // and 3 to the walls, so the repulsion must hold them off before that. Unknown while
+        // the domain is invalid (then no scene is built).
+        None => Some(h.map_or(0.0, |h| 4.0 * h)),
     };
     Some(RepulsionParams {
         strength: strength?,

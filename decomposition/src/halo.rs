@@ -13,17 +13,41 @@ use mpi::traits::*;
 const LEFTWARD: i32 = 11;
 const RIGHTWARD: i32 = 12;
 
+/// Ghost width, column length, owned columns and the ranks behind each side.
+struct HaloShape {
+    g: usize,
+    len: usize,
+    n: usize,
+    left: Option<usize>,
+    right: Option<usize>,
+}
+
 impl Field {
+    /// `None` without ghosts (nothing to exchange).
+    fn halo_shape(&self, comm: &Comm) -> Option<HaloShape> {
+        let l = self.layout();
+        let me = comm.rank();
+        (l.ghost > 0).then(|| HaloShape {
+            g: l.ghost,
+            len: l.column_len(),
+            n: l.local_nx(),
+            left: l.left.source(me),
+            right: l.right.source(me),
+        })
+    }
+
     /// Fills x-ghosts from the neighbouring slabs (or the periodic image).
     pub fn fill_halo(&mut self, comm: &Comm) {
-        let layout = self.layout().clone();
-        let (g, len, n) = (layout.ghost, layout.column_len(), layout.local_nx());
-        if g == 0 {
+        let Some(HaloShape {
+            g,
+            len,
+            n,
+            left,
+            right,
+        }) = self.halo_shape(comm)
+        else {
             return;
-        }
-        let me = comm.rank();
-        let left = layout.left.source(me);
-        let right = layout.right.source(me);
+        };
         let data = self.raw_mut();
         let first: Vec<f64> = data[g * len..2 * g * len].to_vec();
         let last: Vec<f64> = data[n * len..(n + g) * len].to_vec();
@@ -34,14 +58,16 @@ impl Field {
 
     /// Adds x-ghost contributions to their owners and zeroes those ghosts.
     pub fn accumulate_halo(&mut self, comm: &Comm) {
-        let layout = self.layout().clone();
-        let (g, len, n) = (layout.ghost, layout.column_len(), layout.local_nx());
-        if g == 0 {
+        let Some(HaloShape {
+            g,
+            len,
+            n,
+            left,
+            right,
+        }) = self.halo_shape(comm)
+        else {
             return;
-        }
-        let me = comm.rank();
-        let left = layout.left.source(me);
-        let right = layout.right.source(me);
+        };
         let data = self.raw_mut();
         let lo_ghost: Vec<f64> = data[..g * len].to_vec();
         let hi_ghost: Vec<f64> = data[(n + g) * len..].to_vec();

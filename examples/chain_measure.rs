@@ -18,10 +18,10 @@
 //! - `longest ∥`: particles in the largest connected cluster of bonds along the field;
 //! - `bonds ∥`, `bonds ⊥`: bond counts.
 
+use depsim::dynamics::stepper::BodyState;
 use depsim::geometry::Vec2;
-use depsim::simulation::scene::{Limits, Scene};
-use depsim::simulation::stepper::BodyState;
-use depsim::simulation::trajectory;
+use depsim::io::trajectory;
+use depsim::scene::{Limits, Scene};
 
 const REACH: f64 = 1.2;
 const CONE_DEG: f64 = 15.0;

@@ -19,7 +19,7 @@
 //! Centres are written to 1e-3 µm, angles to 0.1°; the text is validated as a scene (which
 //! recomputes the true gaps) before it is written.
 
-use depsim::simulation::scene::{Limits, Scene};
+use depsim::scene::{Limits, Scene};
 use std::fmt::Write as _;
 
 const H: f64 = 0.8;

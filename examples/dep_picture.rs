@@ -11,8 +11,8 @@
 //! particle ten times less conductive than the fluid (K = −9/11).
 
 use depsim::geometry::{Circle, Pose};
+use depsim::io::{plot_field, Arrow, FieldPlot, Outline};
 use depsim::physics::{Particle, EPSILON_0};
-use depsim::simulation::output::{plot_field, Arrow, FieldPlot, Outline};
 use std::sync::Arc;
 
 fn main() {

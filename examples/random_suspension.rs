@@ -10,7 +10,7 @@
 //! from the walls and electrodes. Centres are written to 1e-3 µm and the gaps are checked
 //! again after rounding; the text is validated as a scene before it is written.
 
-use depsim::simulation::scene::{Limits, Scene};
+use depsim::scene::{Limits, Scene};
 
 const WIDTH: f64 = 150.0;
 const CELLS: usize = 256;

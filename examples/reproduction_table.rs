@@ -17,11 +17,9 @@
 //!
 //! Runs made at another grid or end time than the case's own scene are marked as such.
 
-use depsim::simulation::scene::{Limits, Scene};
-use depsim::simulation::summary::{
-    chain_angles, chain_director, from_field, pair_series, time_within,
-};
-use depsim::simulation::trajectory::{self, Output};
+use depsim::app::summary::{chain_angles, chain_director, from_field, pair_series, time_within};
+use depsim::io::trajectory::{self, Output};
+use depsim::scene::{Limits, Scene};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 

@@ -3,10 +3,10 @@
 //! each δ. `cargo run --release --example subcell_noise -- [SCENE] [CELLS]`.
 
 use decomposition::Environment;
+use depsim::app::commands::{electric_options, hydro_options, slab_grid};
 use depsim::physics::electrostatics::ElectricSolver;
 use depsim::physics::hydrodynamics::HydroSolver;
-use depsim::simulation::commands::{electric_options, hydro_options, slab_grid};
-use depsim::simulation::{Limits, Scene};
+use depsim::scene::{Limits, Scene};
 
 fn main() {
     let env = Environment::init().unwrap();

@@ -12,11 +12,11 @@
 use decomposition::{Environment, Field, Stagger};
 use depsim::geometry::{Circle, Ellipse, Pose, Shape};
 use depsim::grid::{Grid, SlabGrid};
-use depsim::physics::Particle;
-use depsim::simulation::output::{
+use depsim::io::{
     plot_cell_field, plot_lines, Arrow, FieldData, FieldPlot, LinePlot, MarkerData, MarkerQuantity,
     Outline, OutputSeries, ParticleRecord, RunInfo, Series, Snapshot,
 };
+use depsim::physics::Particle;
 use std::f64::consts::PI;
 use std::path::PathBuf;
 use std::sync::Arc;

@@ -1,4 +1,4 @@
-//! The `depsim` binary: MPI set-up around [`depsim::cli::main`].
+//! The `depsim` binary: MPI set-up around [`depsim::app::cli::main`].
 
 use std::process::ExitCode;
 
@@ -7,10 +7,10 @@ fn main() -> ExitCode {
         Ok(env) => env,
         Err(e) => {
             eprintln!("error: {e}");
-            return ExitCode::from(depsim::cli::EXIT_FAILED);
+            return ExitCode::from(depsim::app::cli::EXIT_FAILED);
         }
     };
-    let code = depsim::cli::main(&env, std::env::args_os());
+    let code = depsim::app::cli::main(&env, std::env::args_os());
     // Finalise MPI before exiting.
     drop(env);
     ExitCode::from(code)

@@ -15,7 +15,7 @@
 mod cli_common;
 
 use cli_common::{wait_within, HANG};
-use depsim::simulation::checkpoint::{fingerprint, Checkpoint};
+use depsim::io::checkpoint::{fingerprint, Checkpoint};
 use std::ffi::CString;
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};

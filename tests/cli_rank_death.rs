@@ -14,7 +14,7 @@ mod cli_common;
 
 use cli_common::Bounded;
 
-use depsim::simulation::checkpoint::{fingerprint, Checkpoint};
+use depsim::io::checkpoint::{fingerprint, Checkpoint};
 use std::path::Path;
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};

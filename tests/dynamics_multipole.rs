@@ -5,14 +5,14 @@
 //! θ = 45°; dissimilar pairs end across it, turning counter-clockwise (DESIGN §5).
 
 use decomposition::{Comm, Environment};
+use depsim::dynamics::coupled::{CoupledModel, ForceSolver, MobilitySolver};
+use depsim::dynamics::stepper::{Heun, StepControl};
+use depsim::dynamics::time_loop::{march, RunConfig, RunSummary};
 use depsim::geometry::{Circle, Pose, Vec2};
+use depsim::io::checkpoint::Checkpoint;
 use depsim::physics::multipole::{Cylinder, MultipoleSolution};
 use depsim::physics::repulsion::Repulsion;
 use depsim::physics::{Particle, EPSILON_0};
-use depsim::simulation::checkpoint::Checkpoint;
-use depsim::simulation::coupled::{CoupledModel, ForceSolver, MobilitySolver};
-use depsim::simulation::run::{run, RunConfig, RunSummary};
-use depsim::simulation::stepper::{Heun, StepControl};
 use std::sync::Arc;
 
 const SIGMA_F: f64 = 1e-4;
@@ -103,7 +103,7 @@ fn simulate(
         scene_text: "multipole pair".into(),
         stop: None,
     };
-    run(
+    march(
         comm,
         &mut model,
         &mut stepper,
@@ -171,7 +171,7 @@ fn restart_from_a_checkpoint_repeats_the_run_byte_for_byte(comm: &Comm) {
     let ck_path = Checkpoint::newest(&cut).unwrap();
     let ck = Checkpoint::read(
         &ck_path,
-        &depsim::simulation::checkpoint::fingerprint("multipole pair"),
+        &depsim::io::checkpoint::fingerprint("multipole pair"),
     )
     .unwrap();
     assert_eq!(ck.header.time, 1.0);

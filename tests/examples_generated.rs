@@ -8,9 +8,9 @@
 mod cli_common;
 use cli_common::Bounded;
 
-use depsim::simulation::scene::{Limits, Scene};
-use depsim::simulation::stepper::{BodyState, Evaluation};
-use depsim::simulation::trajectory;
+use depsim::dynamics::stepper::{BodyState, Evaluation};
+use depsim::io::trajectory;
+use depsim::scene::{Limits, Scene};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 

@@ -3,7 +3,7 @@
 
 use decomposition::{Environment, Field, Stagger};
 use depsim::grid::{Grid, SlabGrid};
-use depsim::simulation::output::{
+use depsim::io::{
     plot_field, write_snapshot, FieldData, FieldPlot, MarkerData, MarkerQuantity, OutputError,
     OutputSeries, RunInfo, Snapshot,
 };

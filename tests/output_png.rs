@@ -1,7 +1,7 @@
 //! PNG pictures: the colour map shows each cell's value where the cell is (y up), outlines and
 //! arrows land at their positions, and the line plot is a readable PNG.
 
-use depsim::simulation::output::{
+use depsim::io::{
     plot_field, plot_lines, viridis, Arrow, Colormap, FieldPlot, LinePlot, Outline, Series,
 };
 

@@ -6,7 +6,7 @@ use cli_common::Bounded;
 
 use decomposition::{Environment, Field, Stagger};
 use depsim::grid::{Grid, SlabGrid};
-use depsim::simulation::output::{
+use depsim::io::{
     FieldData, MarkerData, MarkerQuantity, OutputSeries, ParticleRecord, RunInfo, Snapshot,
 };
 use std::process::Command;

@@ -3,7 +3,7 @@
 //! input, however mangled, panics.
 
 use depsim::physics::{FluidModel, NetFlux};
-use depsim::simulation::scene::{Limits, Scene, SceneErrors, ShapeKind, DEFAULT_SCENE};
+use depsim::scene::{Limits, Scene, SceneErrors, ShapeKind, DEFAULT_SCENE};
 use proptest::prelude::*;
 use std::path::Path;
 

@@ -7,10 +7,10 @@
 //! next step's first stage) and the solvers' warm-start state, so the restarted run repeats
 //! the uninterrupted one bit for bit.
 
-use super::checkpoint::{fingerprint, Checkpoint, Header};
 use super::coupled::{CoupledModel, ForceSolver, MobilitySolver, SavedArray};
 use super::stepper::{BodyState, Evaluation, Heun, StepError};
-use super::trajectory;
+use crate::io::checkpoint::{fingerprint, Checkpoint, Header};
+use crate::io::trajectory;
 use decomposition::Comm;
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -225,7 +225,7 @@ fn past_outputs(
 /// Runs to `cfg.end`, from the start or from `restart`. Collective: every rank calls it;
 /// rank 0 writes `trajectories.csv` and the checkpoints, `on_output` writes fields at each
 /// output time (collectively).
-pub fn run<F: ForceSolver, M: MobilitySolver>(
+pub fn march<F: ForceSolver, M: MobilitySolver>(
     comm: &Comm,
     model: &mut CoupledModel<F, M>,
     stepper: &mut Heun,

@@ -4,13 +4,13 @@
 //! |E| with the particle outlines and traction arrows (`forces.png`).
 
 use super::{draw_field, electric_options, slab_grid, Error};
-use crate::physics::electrostatics::{ElectricSolution, ForcesReport};
-use crate::simulation::electric_forces::ElectricForces;
-use crate::simulation::output::{
+use crate::dynamics::electric_forces::ElectricForces;
+use crate::dynamics::stepper::{BodyState, Evaluation};
+use crate::io::{
     write_snapshot, FieldData, MarkerData, MarkerQuantity, ParticleRecord, RunInfo, Snapshot,
 };
-use crate::simulation::scene::Scene;
-use crate::simulation::stepper::{BodyState, Evaluation};
+use crate::physics::electrostatics::{ElectricSolution, ForcesReport};
+use crate::scene::Scene;
 use decomposition::Comm;
 
 /// Solves once and writes what the scene asks for; returns the report (same on all ranks).

@@ -3,28 +3,28 @@
 //! Each step: electric solve (warm-started) → Maxwell-stress force and torque → repulsion and
 //! external loads → rigid velocities (steady Stokes, or one Navier–Stokes step of the flow)
 //! → Heun update of positions and angles, with the
-//! adaptive step of [`crate::simulation::stepper`]. At each output time: a row per particle in
+//! adaptive step of [`crate::dynamics::stepper`]. At each output time: a row per particle in
 //! `trajectories.csv`, and, as `[output]` asks, an HDF5 snapshot (φ, |E|, u, v, p, particles,
 //! markers with tractions; `fields.xmf` for ParaView) and a PNG of |E| with the particles.
 //! Checkpoints every `checkpoint_every`; at the end a summary, a pair-angle plot and a
 //! trajectory plot.
 
 use super::{coupled_model, draw_field, fluid_model, reynolds_number, slab_grid, Error};
-use crate::simulation::checkpoint::{fingerprint, Checkpoint};
-use crate::simulation::coupled::CoupledModel;
-use crate::simulation::electric_forces::ElectricForces;
-use crate::simulation::hydro_mobility::FluidMobility;
-use crate::simulation::log::Log;
-use crate::simulation::output::{
+use crate::app::log::Log;
+use crate::app::phases::PhaseClock;
+use crate::app::summary;
+use crate::app::watchdog::Watchdog;
+use crate::dynamics::coupled::CoupledModel;
+use crate::dynamics::electric_forces::ElectricForces;
+use crate::dynamics::mobility::FluidMobility;
+use crate::dynamics::stepper::{BodyState, Evaluation, Heun, StepControl};
+use crate::dynamics::time_loop::{march, RunConfig, RunSummary};
+use crate::io::checkpoint::{fingerprint, Checkpoint};
+use crate::io::{
     plot_lines, FieldData, LinePlot, MarkerData, MarkerQuantity, OutputSeries, ParticleRecord,
     RunInfo, Series, Snapshot,
 };
-use crate::simulation::phases::PhaseClock;
-use crate::simulation::run::{run as run_loop, RunConfig, RunSummary};
-use crate::simulation::scene::Scene;
-use crate::simulation::stepper::{BodyState, Evaluation, Heun, StepControl};
-use crate::simulation::summary;
-use crate::simulation::watchdog::Watchdog;
+use crate::scene::Scene;
 use decomposition::Comm;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
@@ -62,7 +62,7 @@ fn stop_flag() -> Result<Arc<AtomicBool>, Error> {
     Ok(flag)
 }
 
-pub fn run(
+pub fn simulate(
     scene: &Scene,
     restart: Option<&Path>,
     watchdog: Option<Duration>,
@@ -129,7 +129,7 @@ pub fn run(
     let mut index = checkpoint
         .as_ref()
         .map_or(0, |ck| ck.header.next_output as usize);
-    let summary = run_loop(
+    let summary = march(
         comm,
         &mut model,
         &mut stepper,

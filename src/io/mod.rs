@@ -1,4 +1,5 @@
-//! Outputs of a run: parallel HDF5 snapshots, their XDMF index, and PNG pictures.
+//! Files: parallel HDF5 snapshots, their XDMF index, PNG pictures, the trajectory CSV
+//! ([`trajectory`]) and the checkpoint format ([`checkpoint`]).
 //!
 //! - [`write_snapshot`] / [`OutputSeries`]: every rank writes its column block of each
 //!   [`decomposition::Field`] collectively (MPI-IO) into one file per output time, plus the
@@ -13,6 +14,7 @@
 //!
 //! File layout, units and comparisons are documented in `docs/output.md`.
 
+pub mod checkpoint;
 mod colormap;
 mod error;
 mod figure;
@@ -23,6 +25,7 @@ mod picture;
 mod resume;
 mod series;
 mod snapshot;
+pub mod trajectory;
 mod xdmf;
 
 pub use colormap::{viridis, Colormap};

@@ -4,16 +4,16 @@
 
 mod coupled;
 mod electric;
+mod full_run;
 mod hydro;
-mod run;
 
 pub use coupled::coupled;
 pub use electric::electric;
+pub use full_run::full_run;
 pub use hydro::hydro;
-pub use run::run;
 
-use crate::simulation::output::{plot_lines, LinePlot, Series};
-use crate::simulation::scene::{Limits, Scene, DEFAULT_SCENE, MIN_COLUMNS_PER_RANK};
+use crate::io::{plot_lines, LinePlot, Series};
+use crate::scene::{Limits, Scene, DEFAULT_SCENE, MIN_COLUMNS_PER_RANK};
 use decomposition::Comm;
 use std::path::Path;
 

@@ -6,7 +6,7 @@
 //! The numbers are rank 0's own clocks: on N ranks the other ranks' shares differ by their
 //! load imbalance. Nothing here talks to other ranks, so timing never changes the results.
 
-use super::electric_forces::SolveCost;
+use crate::dynamics::electric_forces::SolveCost;
 use decomposition::{Comm, CommTimes};
 use std::fmt;
 use std::time::Instant;

@@ -12,8 +12,8 @@
 //! | 2 | invalid input: bad arguments or an invalid scene (nothing was computed or written) |
 //! | 3 | the requested computation is not available in this build |
 
-use crate::simulation::log::Log;
-use crate::simulation::scene::{Limits, Scene, SceneError, SceneErrors, DEFAULT_SOURCE};
+use crate::app::log::Log;
+use crate::scene::{Limits, Scene, SceneError, SceneErrors, DEFAULT_SOURCE};
 use clap::{Parser, Subcommand};
 use decomposition::Environment;
 use std::ffi::OsString;
@@ -202,7 +202,7 @@ fn dispatch(command: &Command, env: &Environment, log: &Log) -> Result<(), Failu
                 }
             }
             let scene = load_scene(scene.as_deref(), env, &limits)?;
-            run(&scene, restart.as_deref(), watchdog, env, log)
+            run_command(&scene, restart.as_deref(), watchdog, env, log)
         }
         Command::Check { scene, ranks } => {
             let limits = match ranks {
@@ -247,7 +247,7 @@ pub fn load_scene(
     let source = path.display().to_string();
     // First byte: 0 text follows, 1 a read error message follows.
     let packet = if comm.is_root() {
-        match crate::simulation::scene::read_text(path) {
+        match crate::scene::read_text(path) {
             Ok(text) => [&[0u8][..], text.as_bytes()].concat(),
             Err(msg) => [&[1u8][..], msg.as_bytes()].concat(),
         }
@@ -293,7 +293,7 @@ pub fn check(scene: &Scene, limits: &Limits, env: &Environment) -> Result<(), Fa
 }
 
 /// `depsim run`: time stepping with outputs.
-pub fn run(
+pub fn run_command(
     scene: &Scene,
     restart: Option<&Path>,
     watchdog: Option<std::time::Duration>,
@@ -312,8 +312,9 @@ pub fn run(
         scene.grid.ny,
         env.comm().size()
     ));
-    let summary = crate::simulation::commands::run::run(scene, restart, watchdog, env.comm(), log)
-        .map_err(Failure::Failed)?;
+    let summary =
+        crate::app::commands::simulate::simulate(scene, restart, watchdog, env.comm(), log)
+            .map_err(Failure::Failed)?;
     match summary.stopped_at {
         Some(_) => Err(Failure::Stopped),
         None => Ok(()),
@@ -323,7 +324,7 @@ pub fn run(
 /// `depsim forces`: electrostatics only; JSON or a table on stdout.
 pub fn forces(scene: &Scene, env: &Environment, json: bool) -> Result<(), Failure> {
     let report =
-        crate::simulation::commands::forces::forces(scene, env.comm()).map_err(Failure::Failed)?;
+        crate::app::commands::forces::forces(scene, env.comm()).map_err(Failure::Failed)?;
     if env.comm().is_root() {
         let mut out = std::io::stdout();
         if json {
@@ -366,8 +367,8 @@ pub fn forces(scene: &Scene, env: &Environment, json: bool) -> Result<(), Failur
 
 /// `depsim velocities`: one coupled electric + fluid evaluation; JSON or a table on stdout.
 pub fn velocities(scene: &Scene, env: &Environment, json: bool) -> Result<(), Failure> {
-    let report = crate::simulation::commands::velocities::velocities(scene, env.comm())
-        .map_err(Failure::Failed)?;
+    let report =
+        crate::app::commands::velocities::velocities(scene, env.comm()).map_err(Failure::Failed)?;
     if env.comm().is_root() {
         let mut out = std::io::stdout();
         if json {
@@ -413,7 +414,7 @@ pub fn bench(
     plots: Option<&Path>,
     env: &Environment,
 ) -> Result<(), Failure> {
-    use crate::simulation::bench;
+    use crate::app::bench;
     let names: Vec<&str> = bench::KINDS.iter().map(|(k, _)| *k).collect();
     let kinds: Vec<(&str, &[usize])> = match what {
         None => bench::KINDS.to_vec(),
@@ -448,7 +449,7 @@ pub fn bench(
             "electric" => bench::electric(comm, cells).map(|(t, p)| (t, p, "force error")),
             "hydro" => bench::hydro(comm, cells).map(|(t, p)| (t, p, "drag error")),
             "coupled" => bench::coupled(comm, cells).map(|(t, p)| (t, p, "velocity error")),
-            _ => bench::run(comm, cells).map(|(t, p)| (t, p, "position error / distance")),
+            _ => bench::full_run(comm, cells).map(|(t, p)| (t, p, "position error / distance")),
         }
         .map_err(Failure::Failed)?;
         if comm.is_root() {

@@ -2,20 +2,20 @@
 //! scene and the communicator and does its work collectively; rank 0 prints.
 
 pub mod forces;
-pub mod run;
+pub mod simulate;
 pub mod velocities;
 
+use crate::dynamics::coupled::CoupledModel;
+use crate::dynamics::electric_forces::ElectricForces;
+use crate::dynamics::mobility::FluidMobility;
+use crate::dynamics::stepper::Evaluation;
 use crate::grid::SlabGrid;
+use crate::io::{plot_cell_field, Arrow, FieldPlot, Outline};
 use crate::physics::electrostatics::{ElectricOptions, ElectricSolution};
 use crate::physics::hydrodynamics::HydroOptions;
 use crate::physics::repulsion::Repulsion;
 use crate::physics::FluidModel;
-use crate::simulation::coupled::CoupledModel;
-use crate::simulation::electric_forces::ElectricForces;
-use crate::simulation::hydro_mobility::FluidMobility;
-use crate::simulation::output::{plot_cell_field, Arrow, FieldPlot, Outline};
-use crate::simulation::scene::{Scene, MIN_COLUMNS_PER_RANK};
-use crate::simulation::stepper::Evaluation;
+use crate::scene::{Scene, MIN_COLUMNS_PER_RANK};
 use decomposition::{Comm, DecompositionError};
 
 /// The scene's grid cut into slabs over the ranks of `comm`.

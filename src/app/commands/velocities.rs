@@ -3,8 +3,8 @@
 //! and external loads, and the rigid-body Stokes solve for the velocities they drive.
 
 use super::{coupled_model, fluid_model, reynolds_number, slab_grid, Error};
-use crate::simulation::scene::Scene;
-use crate::simulation::stepper::{BodyState, RateModel};
+use crate::dynamics::stepper::{BodyState, RateModel};
+use crate::scene::Scene;
 use decomposition::Comm;
 use serde::Serialize;
 

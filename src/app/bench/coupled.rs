@@ -5,7 +5,7 @@
 //! against the finest grid asked for.
 
 use super::{bench_scene, default_scene_on, Error, ParetoPoint};
-use crate::simulation::commands::velocities::{velocities, VelocitiesReport};
+use crate::app::commands::velocities::{velocities, VelocitiesReport};
 use decomposition::Comm;
 use std::fmt::Write;
 

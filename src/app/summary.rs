@@ -1,9 +1,9 @@
 //! The one-screen summary at the end of a run: where the pair (or chain) ended relative to
 //! the field, which way it turned, when it settled, and how far each particle travelled.
 
-use super::run::RunSummary;
-use super::stepper::BodyState;
-use super::trajectory::Output;
+use crate::dynamics::stepper::BodyState;
+use crate::dynamics::time_loop::RunSummary;
+use crate::io::trajectory::Output;
 use std::fmt::Write as _;
 
 /// Angle of the line from particle `i` to particle `j`, degrees, folded to (−90°, 90°]
@@ -77,7 +77,11 @@ pub fn chain_director(states: &[BodyState]) -> Option<(f64, f64)> {
 
 /// Director series of [`chain_director`], unwrapped by 180° so it is continuous in time.
 pub fn chain_angles(
-    history: &[(f64, Vec<BodyState>, Vec<super::stepper::Evaluation>)],
+    history: &[(
+        f64,
+        Vec<BodyState>,
+        Vec<crate::dynamics::stepper::Evaluation>,
+    )],
 ) -> Vec<(f64, f64)> {
     let mut out: Vec<(f64, f64)> = Vec::with_capacity(history.len());
     for (t, s, _) in history {

@@ -26,7 +26,7 @@ use std::path::{Path, PathBuf};
 
 /// The embedded default scene (the paper's case 2c: a large and a small circle, both less
 /// conductive than the fluid), also shipped as `inputs/default.toml`.
-pub const DEFAULT_SCENE: &str = include_str!("../../../inputs/default.toml");
+pub const DEFAULT_SCENE: &str = include_str!("../../inputs/default.toml");
 
 /// Name under which the embedded default scene reports problems.
 pub const DEFAULT_SOURCE: &str = "<default scene>";

@@ -7,11 +7,11 @@
 //! defaults. Nothing is written but a scratch `trajectories.csv` per run (removed afterwards).
 
 use super::{bench_scene, default_scene_on, Error, ParetoPoint};
-use crate::simulation::commands::run::run as run_scene;
-use crate::simulation::log::Log;
-use crate::simulation::scene::{Limits, Scene, DEFAULT_TOLERANCE_CELLS, MIN_COLUMNS_PER_RANK};
-use crate::simulation::stepper::BodyState;
-use crate::simulation::summary::line_angle;
+use crate::app::commands::simulate::simulate;
+use crate::app::log::Log;
+use crate::app::summary::line_angle;
+use crate::dynamics::stepper::BodyState;
+use crate::scene::{Limits, Scene, DEFAULT_TOLERANCE_CELLS, MIN_COLUMNS_PER_RANK};
 use decomposition::Comm;
 use std::fmt::Write;
 use std::time::Instant;
@@ -72,7 +72,7 @@ fn one(comm: &Comm, n: usize, step: (f64, f64, f64)) -> Result<Outcome, Error> {
     ));
     let scene = bench_scene(comm, &scene_text(n, step, &dir)?, "<bench run>")?;
     let t0 = Instant::now();
-    let summary = run_scene(&scene, None, None, comm, &Log::speaking(false))?;
+    let summary = simulate(&scene, None, None, comm, &Log::speaking(false))?;
     let seconds = comm.max(t0.elapsed().as_secs_f64());
     if comm.is_root() {
         let _ = std::fs::remove_dir_all(&dir);
@@ -93,7 +93,7 @@ fn one(comm: &Comm, n: usize, step: (f64, f64, f64)) -> Result<Outcome, Error> {
 
 /// The benchmark table (markdown) and its (seconds, error) points. `cells`: grids, the last
 /// (finest) being the reference.
-pub fn run(comm: &Comm, cells: &[usize]) -> Result<(String, Vec<ParetoPoint>), Error> {
+pub fn full_run(comm: &Comm, cells: &[usize]) -> Result<(String, Vec<ParetoPoint>), Error> {
     let (&finest, coarse) = cells
         .split_last()
         .ok_or("bench run needs at least two grids (the last is the reference)")?;

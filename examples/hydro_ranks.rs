@@ -1,13 +1,13 @@
 //! One coupled rigid-body velocity solve (a circle and an ellipse under external loads, free
-//! net flux) and five Navier–Stokes steps, printed bit for bit, for the rank-count comparison in `tests/hydro_ranks.rs`:
+//! net flux) and five Navier–Stokes steps of the same particles from its flow, printed bit for bit, for the rank-count comparison in `tests/hydro_ranks.rs`:
 //! `mpirun -n P target/release/examples/hydro_ranks`.
 
 use decomposition::Environment;
 use depsim::geometry::{Circle, Ellipse, Pose};
 use depsim::grid::{Grid, SlabGrid};
+use depsim::physics::hydrodynamics::inertial::InertialFlow;
 use depsim::physics::hydrodynamics::{HydroOptions, HydroSolver, RigidReport};
 use depsim::physics::{FluidModel, FluidParams, NetFlux, Particle};
-use depsim::solvers::stokes::navier_stokes::NavierStokes;
 use std::sync::Arc;
 
 fn main() {
@@ -56,21 +56,19 @@ fn main() {
             fold = fold.rotate_left(7) ^ v.to_bits();
         }
     }
-    // A few Navier–Stokes steps driven by a force field on the faces.
-    let mut ns = NavierStokes::new(&slab, &fluid, 1e-4).unwrap();
-    let h = slab.grid.h;
-    let fu = decomposition::Field::from_fn(ns.u.layout().clone(), |i, j| {
-        1e3 * ((i as f64 * h) / 25e-6).sin() * ((j as f64 + 0.5) * h / 30e-6).cos()
-    });
-    let fv = decomposition::Field::from_fn(ns.v.layout().clone(), |i, j| {
-        if j == 0 || j == 64 {
-            0.0
-        } else {
-            5e2 * ((i as f64 + 0.5) * h / 20e-6).cos()
+    // Five Navier–Stokes steps (variable-step BDF2) of the rigid particles from that flow.
+    let mut flow = InertialFlow::new(&slab, &fluid);
+    flow.seed(0.0, &sol.u, &sol.v);
+    let mut ns = sol.clone();
+    for k in 1..=5 {
+        let t = 1e-4 * (k * k) as f64;
+        ns = flow
+            .solve(comm, &mut solver, t, &particles, &loads)
+            .unwrap();
+        flow.commit(t);
+        for v in ns.velocities.iter().flatten() {
+            fold = fold.rotate_left(7) ^ v.to_bits();
         }
-    });
-    for _ in 0..5 {
-        ns.step(comm, &fu, &fv);
     }
     for f in [&ns.u, &ns.v, &ns.p] {
         for v in f.gather_global(comm) {

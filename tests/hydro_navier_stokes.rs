@@ -1,13 +1,14 @@
-//! Navier–Stokes mode: a decaying shear wave between no-slip walls,
+//! Navier–Stokes mode without particles ([`InertialFlow`], the production path: variable-step
+//! BDF2 with the advection extrapolated): a decaying shear wave between no-slip walls,
 //! `u = U0 sin(π y/H) exp(−ν π² t/H²)`, `v = 0` (an exact solution: the advection vanishes),
-//! is second order in space and in time (Crank–Nicolson), and stays divergence-free; with a
-//! steady body force the projection method relaxes to the steady MAC Stokes solution (the
-//! advection is O(Re) = 1e-4 there).
+//! is second order in space and in time; the advection operator alone is second order.
 
 use decomposition::{Comm, Environment, Field};
 use depsim::grid::{Grid, SlabGrid};
+use depsim::physics::hydrodynamics::inertial::InertialFlow;
+use depsim::physics::hydrodynamics::{HydroOptions, HydroSolver};
 use depsim::physics::{FluidModel, FluidParams, NetFlux};
-use depsim::solvers::stokes::navier_stokes::NavierStokes;
+use depsim::solvers::stokes::advection::advection;
 use depsim::solvers::stokes::StokesSolver;
 use std::f64::consts::PI;
 
@@ -25,7 +26,9 @@ fn fluid() -> FluidParams {
     }
 }
 
-/// Max error at t = T against `decay(h)`-rate exponential, relative to U0.
+/// Max error of u at t = 0.05 H²/ν after `steps` equal steps on `ny` cells across, against
+/// the continuous decay rate or (`semi_discrete`) that of the discrete Laplacian's mode,
+/// relative to U0.
 fn run(comm: &Comm, ny: usize, steps: usize, semi_discrete: bool) -> f64 {
     let f = fluid();
     let nu = f.viscosity / f.density;
@@ -33,32 +36,39 @@ fn run(comm: &Comm, ny: usize, steps: usize, semi_discrete: bool) -> f64 {
     let grid = Grid::new(H / 2.0, H, ny / 2, ny);
     let slab = SlabGrid::new(grid, comm, 2).unwrap();
     let dt = t_end / steps as f64;
-    let mut ns = NavierStokes::new(&slab, &f, dt).unwrap();
     let h = slab.grid.h;
     let y = |j: usize| (j as f64 + 0.5) * h;
-    ns.u = Field::from_fn(ns.u.layout().clone(), |_, j| U0 * (PI * y(j) / H).sin());
-    let zero_u = Field::zeros(ns.u.layout().clone());
-    let zero_v = Field::zeros(ns.v.layout().clone());
-    for _ in 0..steps {
-        assert!(ns.stable_dt(comm, 0.5) >= dt);
-        ns.step(comm, &zero_u, &zero_v);
+    let mut hydro = HydroSolver::new(&slab, &f, HydroOptions::default()).unwrap();
+    let rest = hydro.zeros();
+    let u0 = Field::from_fn(rest.u.layout().clone(), |_, j| U0 * (PI * y(j) / H).sin());
+    let mut flow = InertialFlow::new(&slab, &f);
+    flow.seed(0.0, &u0, &rest.v);
+    let mut last = None;
+    for n in 1..=steps {
+        let t = n as f64 * dt;
+        assert!(flow.stable_step(comm, 0.5) >= dt);
+        last = Some(flow.solve(comm, &mut hydro, t, &[], &[]).unwrap());
+        flow.commit(t);
     }
+    let sol = last.unwrap();
     let rate = if semi_discrete {
         nu * 2.0 * (1.0 - (PI / ny as f64).cos()) / (h * h)
     } else {
         nu * PI * PI / (H * H)
     };
     let decay = (-rate * t_end).exp();
-    let err_u =
-        ns.u.owned_values()
-            .iter()
-            .enumerate()
-            .map(|(k, v)| (v - U0 * decay * (PI * y(k % ny) / H).sin()).abs())
-            .fold(0.0, f64::max);
-    let err_v =
-        ns.v.owned_values()
-            .iter()
-            .fold(0.0f64, |m, v| m.max(v.abs()));
+    let err_u = sol
+        .u
+        .owned_values()
+        .iter()
+        .enumerate()
+        .map(|(k, v)| (v - U0 * decay * (PI * y(k % ny) / H).sin()).abs())
+        .fold(0.0, f64::max);
+    let err_v = sol
+        .v
+        .owned_values()
+        .iter()
+        .fold(0.0f64, |m, v| m.max(v.abs()));
     assert!(err_v < 1e-12 * U0, "v = {err_v}");
     err_u / U0
 }
@@ -68,7 +78,6 @@ fn run(comm: &Comm, ny: usize, steps: usize, semi_discrete: bool) -> f64 {
 fn navier_stokes_mode() {
     let env = Environment::init().unwrap();
     decaying_shear_wave_is_second_order_in_space_and_time(env.comm());
-    relaxes_to_the_steady_stokes_solution_under_a_body_force(env.comm());
     advection_is_second_order(env.comm());
 }
 
@@ -83,14 +92,14 @@ fn advection_is_second_order(comm: &Comm) {
             let grid = Grid::new(H, H, ny, ny);
             let slab = SlabGrid::new(grid, comm, 2).unwrap();
             let h = slab.grid.h;
-            let mut ns = NavierStokes::new(&slab, &fluid(), 1.0).unwrap();
-            ns.u = Field::from_fn(ns.u.layout().clone(), |i, j| {
+            let zero = StokesSolver::new(&slab, NetFlux::Free).unwrap().zeros();
+            let mut u = Field::from_fn(zero.u.layout().clone(), |i, j| {
                 (k * i as f64 * h).sin() * s((j as f64 + 0.5) * h)
             });
-            ns.v = Field::from_fn(ns.v.layout().clone(), |i, j| {
+            let mut v = Field::from_fn(zero.v.layout().clone(), |i, j| {
                 (k * (i as f64 + 0.5) * h).cos() * s(j as f64 * h)
             });
-            let (nu, nv) = ns.advection(comm);
+            let (nu, nv) = advection(comm, &mut u, &mut v, h);
             let mut e = 0.0f64;
             for i in nu.owned_x() {
                 for j in 0..ny {
@@ -136,48 +145,4 @@ fn decaying_shear_wave_is_second_order_in_space_and_time(comm: &Comm) {
     let ot: Vec<f64> = et.windows(2).map(|w| (w[0] / w[1]).log2()).collect();
     println!("time errors {et:?}, orders {ot:.2?}");
     assert!(ot.iter().all(|&o| (o - 2.0).abs() < 0.2), "{ot:?}");
-}
-
-fn relaxes_to_the_steady_stokes_solution_under_a_body_force(comm: &Comm) {
-    let (nx, ny) = (32, 16);
-    let grid = Grid::new(2.0 * H, H, nx, ny);
-    let slab = SlabGrid::new(grid, comm, 2).unwrap();
-    let f = fluid();
-    let nu = f.viscosity / f.density;
-    let t_diff = H * H / (nu * PI * PI);
-    let mut ns = NavierStokes::new(&slab, &f, 0.05 * t_diff).unwrap();
-    let h = slab.grid.h;
-    // A swirling force (N/m³) with both components, x-periodic, giving |u| ~ 1e-6 m/s.
-    let amp = 1e-6 * f.viscosity / (H * H);
-    let fu = Field::from_fn(ns.u.layout().clone(), |i, j| {
-        let (x, y) = (i as f64 * h, (j as f64 + 0.5) * h);
-        amp * (PI * x / H).sin() * (PI * y / H).sin()
-    });
-    let fv = Field::from_fn(ns.v.layout().clone(), |i, j| {
-        let (x, y) = ((i as f64 + 0.5) * h, j as f64 * h);
-        amp * (PI * x / H).cos() * (2.0 * PI * y / H).sin()
-    });
-    for _ in 0..600 {
-        ns.step(comm, &fu, &fv);
-    }
-    let mut stokes = StokesSolver::new(&slab, NetFlux::Free).unwrap();
-    stokes.params.rtol = 1e-12;
-    let scale = h * h / f.viscosity;
-    let mut gu = fu.clone();
-    let mut gv = fv.clone();
-    gu.raw_mut().iter_mut().for_each(|x| *x *= scale);
-    gv.raw_mut().iter_mut().for_each(|x| *x *= scale);
-    let mut x = stokes.zeros();
-    stokes.solve(comm, &gu, &gv, &mut x);
-    let diff = |a: &Field, b: &Field| {
-        let m = b.owned_values().iter().fold(0.0f64, |m, v| m.max(v.abs()));
-        a.owned_values()
-            .iter()
-            .zip(b.owned_values())
-            .fold(0.0f64, |e, (p, q)| e.max((p - q).abs()))
-            / m
-    };
-    let (du, dv) = (diff(&ns.u, &x.u), diff(&ns.v, &x.v));
-    println!("steady Navier–Stokes vs Stokes: u {du:.2e}, v {dv:.2e}");
-    assert!(du < 1e-3 && dv < 1e-3, "u {du}, v {dv}");
 }

@@ -18,27 +18,11 @@
 //! (particles pushed into each other by a far too long step), up to [`MAX_FAILED_TRIALS`] times
 //! in a row. A step below `min_step` is an error, not a silent clamp.
 
-use crate::geometry::Vec2;
+pub use crate::physics::motion::{BodyState, Evaluation};
 
 /// Consecutive trial evaluations that may fail (each shortens the step fivefold) before the
 /// model's error stops the run: 5 failures shorten the step by 3125.
 pub const MAX_FAILED_TRIALS: usize = 5;
-
-/// Position and orientation of one particle.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct BodyState {
-    pub center: Vec2,
-    pub angle: f64,
-}
-
-/// What one evaluation of the coupled problem gives for one particle.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct Evaluation {
-    pub velocity: Vec2,
-    pub angular_velocity: f64,
-    pub force: Vec2,
-    pub torque: f64,
-}
 
 /// The coupled problem as the stepper sees it.
 pub trait RateModel {

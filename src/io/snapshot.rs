@@ -27,8 +27,8 @@
 
 use super::error::OutputError;
 use super::h5file::{agree, Attributes, ParallelFile};
-use crate::dynamics::stepper::{BodyState, Evaluation};
 use crate::grid::Grid;
+use crate::physics::motion::{BodyState, Evaluation};
 use decomposition::{Comm, Field, Stagger};
 use std::path::Path;
 

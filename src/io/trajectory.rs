@@ -5,7 +5,7 @@
 //! shortest round-trip form, so equal values give equal text (restart comparisons are
 //! byte-for-byte) and the file reads back losslessly ([`parse`]).
 
-use crate::dynamics::stepper::{BodyState, Evaluation};
+use crate::physics::motion::{BodyState, Evaluation};
 use std::fmt::Write as _;
 use std::io::Write;
 use std::path::Path;

@@ -2,6 +2,7 @@
 
 pub mod electrostatics;
 pub mod hydrodynamics;
+pub mod motion;
 pub mod mst;
 pub mod multipole;
 mod particle;

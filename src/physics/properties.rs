@@ -18,14 +18,8 @@ pub enum FluidModel {
     Auto,
 }
 
-/// Mean flow along the periodic channel.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum NetFlux {
-    /// No mean pressure gradient: net particle forces pump fluid.
-    Free,
-    /// A uniform pressure gradient holds the net flux at zero (Faxén's setting).
-    Zero,
-}
+/// The flux condition of the fluid is the Stokes solver's own type.
+pub use crate::solvers::stokes::NetFlux;
 
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct FluidParams {

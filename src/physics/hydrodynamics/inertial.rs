@@ -27,7 +27,7 @@ use super::{Drive, HydroError, HydroSolver, RigidSolution};
 use crate::geometry::Vec2;
 use crate::grid::SlabGrid;
 use crate::physics::{FluidParams, Particle};
-use crate::solvers::stokes::navier_stokes::advection;
+use crate::solvers::stokes::advection::advection;
 use decomposition::{Comm, Field};
 
 /// A committed flow: velocity fields at `time`.

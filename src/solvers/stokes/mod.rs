@@ -19,17 +19,25 @@
 //! gradient) that cancels the mean x-flux. Dot products go through
 //! [`Comm::ordered_sum`], so iterates are bitwise the same on any rank count.
 
+pub mod advection;
 pub mod fourier;
 pub mod line_mg;
 pub mod mac;
-pub mod navier_stokes;
 
 use crate::grid::SlabGrid;
-use crate::physics::NetFlux;
 use crate::solvers::krylov::{fgmres, KrylovParams, KrylovReport, Space};
 use decomposition::{Comm, DecompositionError, Field, Stagger};
 use fourier::FourierStokes;
 use line_mg::{ColumnBc, LineMultigrid};
+
+/// Mean flow along the periodic channel.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum NetFlux {
+    /// No mean pressure gradient: net particle forces pump fluid.
+    Free,
+    /// A uniform pressure gradient holds the net flux at zero (Faxén's setting).
+    Zero,
+}
 
 /// Ghost width of the MAC fields: the 4-point delta kernel's reach.
 pub const GHOST: usize = 2;

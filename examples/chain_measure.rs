@@ -33,12 +33,12 @@ fn bonds(scene: &Scene, states: &[BodyState], theta0: f64) -> Vec<(usize, usize)
         // Body frame of particle k: rotate the world direction by −angle.
         let (c, sn) = (s.angle.cos(), s.angle.sin());
         let body = [c * dir[0] + sn * dir[1], -sn * dir[0] + c * dir[1]];
-        scene.particles[k].shape.extent(body)
+        scene.particles[k].body.shape.extent(body)
     };
     let reach = scene
         .particles
         .iter()
-        .map(|p| p.shape.bounding_radius())
+        .map(|p| p.body.shape.bounding_radius())
         .fold(0.0, f64::max);
     let range = scene.repulsion.range;
     let mut out = Vec::new();

@@ -10,10 +10,8 @@
 //! `ε_f ((E·n) E − ½ |E|² n)` with `n = r̂`. `K = (σ_p − σ_f)/(σ_p + σ_f)`, default that of a
 //! particle ten times less conductive than the fluid (K = −9/11).
 
-use depsim::geometry::{Circle, Pose};
 use depsim::io::{plot_field, Arrow, FieldPlot, Outline};
 use depsim::physics::{Particle, EPSILON_0};
-use std::sync::Arc;
 
 fn main() {
     let args: Vec<String> = std::env::args().collect();
@@ -72,13 +70,7 @@ fn main() {
             }
         })
         .collect();
-    let particle = Particle {
-        shape: Arc::new(Circle::new(a)),
-        pose: Pose::new(c, 0.0),
-        conductivity: 1e-5,
-        external_force: [0.0; 2],
-        external_torque: 0.0,
-    };
+    let particle = Particle::circle(a, c, 1e-5);
     let outlines = [Outline::of_particle(&particle)];
     let title = format!("|E| around a circle, K = {k:.3} (analytic), traction arrows");
     let mut plot = FieldPlot::cells(&values, n, n, w, w);

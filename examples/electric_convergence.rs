@@ -111,13 +111,11 @@ fn main() {
             let t0 = std::time::Instant::now();
             let mut solver =
                 ElectricSolver::new(&slab, comm, &electric, &fluid, opts).expect("solver");
-            let particles = vec![Particle {
-                shape: Arc::new(Circle::new(ex.a)),
-                pose: Pose::new(ex.c, 0.3),
-                conductivity: sp,
-                external_force: [0.0; 2],
-                external_torque: 0.0,
-            }];
+            let particles = vec![Particle::new(
+                Arc::new(Circle::new(ex.a)),
+                Pose::new(ex.c, 0.3),
+                sp,
+            )];
             let sol = solver
                 .solve(comm, &fluid, &electric, &particles)
                 .expect("solve");

@@ -26,12 +26,8 @@ fn main() {
     let c = [0.5 * w, 0.5 * w];
     let c1 = [c[0] - 0.5 * d * th.cos(), c[1] - 0.5 * d * th.sin()];
     let c2 = [c[0] + 0.5 * d * th.cos(), c[1] + 0.5 * d * th.sin()];
-    let part = |shape: Arc<dyn Shape>, center, angle, sigma| Particle {
-        shape,
-        pose: Pose::new(center, angle),
-        conductivity: sigma,
-        external_force: [0.0; 2],
-        external_torque: 0.0,
+    let part = |shape: Arc<dyn Shape>, center, angle, sigma| {
+        Particle::new(shape, Pose::new(center, angle), sigma)
     };
     let particles = match scene {
         "2c" => vec![

@@ -5,11 +5,9 @@
 //! length ASPECT2 H / 2 (periodic, default 2H), radius a = K H/2. Prints one JSON line.
 
 use decomposition::Environment;
-use depsim::geometry::{Circle, Pose};
 use depsim::grid::{Grid, SlabGrid};
 use depsim::physics::hydrodynamics::{HydroOptions, HydroSolver};
 use depsim::physics::{FluidModel, FluidParams, NetFlux, Particle};
-use std::sync::Arc;
 
 /// Faxén's drag coefficient `F / (μ U)` for a cylinder midway between plates a distance 2l
 /// apart, `k = a / l` (Faxén 1946; quoted by Happel & Brenner, *Low Reynolds Number
@@ -41,13 +39,7 @@ fn main() {
         net_flux: NetFlux::Zero,
     };
     let a = k * height / 2.0;
-    let particle = Particle {
-        shape: Arc::new(Circle::new(a)),
-        pose: Pose::new([aspect as f64 * 0.25 * height, height / 2.0], 0.0),
-        conductivity: 1e-5,
-        external_force: [0.0; 2],
-        external_torque: 0.0,
-    };
+    let particle = Particle::circle(a, [aspect as f64 * 0.25 * height, height / 2.0], 1e-5);
     let mut opts = HydroOptions {
         marker_spacing: spacing,
         ..Default::default()

@@ -9,13 +9,7 @@ use depsim::physics::{FluidModel, FluidParams, NetFlux, Particle};
 use std::sync::Arc;
 
 fn particle(shape: Arc<dyn Shape>, center: [f64; 2]) -> Particle {
-    Particle {
-        shape,
-        pose: Pose::new(center, 0.0),
-        conductivity: 1e-5,
-        external_force: [0.0; 2],
-        external_torque: 0.0,
-    }
+    Particle::new(shape, Pose::new(center, 0.0), 1e-5)
 }
 
 fn main() {
@@ -41,7 +35,7 @@ fn main() {
         ];
         let mut s = HydroSolver::new(&slab, &fluid, HydroOptions::default()).unwrap();
         let a = s.solve(comm, &ps, &loads).unwrap();
-        ps[1].pose.center[0] += 0.1 * h;
+        ps[1].body.pose.center[0] += 0.1 * h;
         let b = s.solve(comm, &ps, &loads).unwrap();
         if comm.is_root() {
             println!(
@@ -57,7 +51,7 @@ fn main() {
         )];
         let mut s = HydroSolver::new(&slab, &fluid, HydroOptions::default()).unwrap();
         let a = s.solve(comm, &ps, &loads[1..]).unwrap();
-        ps[0].pose.center[0] += 0.1 * h;
+        ps[0].body.pose.center[0] += 0.1 * h;
         let b = s.solve(comm, &ps, &loads[1..]).unwrap();
         if comm.is_root() {
             println!(

@@ -3,7 +3,7 @@
 //! `mpirun -n P target/release/examples/hydro_ranks`.
 
 use decomposition::Environment;
-use depsim::geometry::{Circle, Ellipse, Pose};
+use depsim::geometry::{Ellipse, Pose};
 use depsim::grid::{Grid, SlabGrid};
 use depsim::physics::hydrodynamics::inertial::InertialFlow;
 use depsim::physics::hydrodynamics::{HydroOptions, HydroSolver, RigidReport};
@@ -25,20 +25,12 @@ fn main() {
     };
     // The circle straddles the periodic seam; the ellipse sits across slab boundaries.
     let particles = vec![
-        Particle {
-            shape: Arc::new(Circle::new(12e-6)),
-            pose: Pose::new([4e-6, 40e-6], 0.0),
-            conductivity: 1e-5,
-            external_force: [0.0; 2],
-            external_torque: 0.0,
-        },
-        Particle {
-            shape: Arc::new(Ellipse::new(14e-6, 7e-6)),
-            pose: Pose::new([75e-6, 62e-6], 0.4),
-            conductivity: 1e-5,
-            external_force: [0.0; 2],
-            external_torque: 0.0,
-        },
+        Particle::circle(12e-6, [4e-6, 40e-6], 1e-5),
+        Particle::new(
+            Arc::new(Ellipse::new(14e-6, 7e-6)),
+            Pose::new([75e-6, 62e-6], 0.4),
+            1e-5,
+        ),
     ];
     let loads = [([3e-9, -1e-9], 2e-14), ([-1e-9, 2e-9], -1e-14)];
     let mut solver = HydroSolver::new(&slab, &fluid, HydroOptions::default()).unwrap();

@@ -14,11 +14,9 @@
 //!   `velocity_y` is printed in full (shortest round-trip form) for rank comparisons.
 
 use decomposition::{Comm, Environment};
-use depsim::geometry::{Circle, Pose};
 use depsim::grid::{Grid, SlabGrid};
 use depsim::physics::hydrodynamics::{HydroOptions, HydroSolver, RigidSolution};
 use depsim::physics::{FluidModel, FluidParams, NetFlux, Particle};
-use std::sync::Arc;
 
 /// Jeffrey & Onishi (1981): resistance `F / (μ U)` per unit length for translation normal to
 /// the wall.
@@ -80,13 +78,7 @@ fn measure(comm: &Comm, c: &Case) -> Measured {
         model: FluidModel::Stokes,
         net_flux: c.net_flux,
     };
-    let particle = Particle {
-        shape: Arc::new(Circle::new(RADIUS)),
-        pose: Pose::new([0.5 * width, c.d_over_a * RADIUS], 0.0),
-        conductivity: 1e-5,
-        external_force: [0.0; 2],
-        external_torque: 0.0,
-    };
+    let particle = Particle::circle(RADIUS, [0.5 * width, c.d_over_a * RADIUS], 1e-5);
     let opts = HydroOptions {
         marker_spacing: c.spacing,
         ..Default::default()

@@ -32,8 +32,9 @@ use depsim::geometry::{Circle, Pose};
 use depsim::grid::{Grid, SlabGrid};
 use depsim::operators::iim::LocalFit;
 use depsim::physics::electrostatics::geometry::InterfaceGeometry;
+use depsim::physics::electrostatics::mst;
 use depsim::physics::electrostatics::{ElectricOptions, ElectricSolver, GHOST};
-use depsim::physics::{mst, ElectricParams, FluidModel, FluidParams, NetFlux, Particle};
+use depsim::physics::{ElectricParams, FluidModel, FluidParams, NetFlux, Particle};
 use depsim::solvers::krylov::KrylovParams;
 use depsim::solvers::multigrid::{Multigrid, YBoundary};
 use std::sync::Arc;
@@ -121,16 +122,17 @@ fn interface_measures(
     let mut flux = 0.0;
     for k in 0..m {
         let t = k as f64 * dt;
-        let nb = p.shape.normal(t);
-        let xb = p.shape.point(t);
+        let nb = p.body.shape.normal(t);
+        let xb = p.body.shape.point(t);
         let x = p
+            .body
             .pose
             .to_world([xb[0] + delta[0] * nb[0], xb[1] + delta[0] * nb[1]]);
-        let nw = p.pose.rotate(nb);
+        let nw = p.body.pose.rotate(nb);
         let g = LocalFit::new(x, grid.h, &geo.regions, None)
             .expect("contour fit")
             .eval(u, 0.0, 0.0);
-        let w = p.shape.speed(t) * (1.0 + p.shape.curvature(t) * delta[0]) * dt;
+        let w = p.body.shape.speed(t) * (1.0 + p.body.shape.curvature(t) * delta[0]) * dt;
         flux += w * (g[1] * nw[0] + g[2] * nw[1]);
     }
     [
@@ -143,13 +145,11 @@ fn interface_measures(
 }
 
 fn circle(ex: &Exact, sp: f64, shift: f64) -> Vec<Particle> {
-    vec![Particle {
-        shape: Arc::new(Circle::new(ex.a)),
-        pose: Pose::new([ex.c[0] + shift, ex.c[1] + 0.5 * shift], 0.3),
-        conductivity: sp,
-        external_force: [0.0; 2],
-        external_torque: 0.0,
-    }]
+    vec![Particle::new(
+        Arc::new(Circle::new(ex.a)),
+        Pose::new([ex.c[0] + shift, ex.c[1] + 0.5 * shift], 0.3),
+        sp,
+    )]
 }
 
 fn main() {

@@ -36,7 +36,7 @@ fn main() {
     let base = scene.particles.clone();
     for frac in [0.0, 0.02, 0.05, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.8, 1.0] {
         let mut ps = base.clone();
-        ps[1].pose.center[0] += frac * h;
+        ps[1].body.pose.center[0] += frac * h;
         let e = el.solve(comm, &scene.fluid, &scene.electric, &ps).unwrap();
         let f0 = e.forces[0].dep_force();
         let f1 = e.forces[1].dep_force();

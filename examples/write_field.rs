@@ -171,12 +171,8 @@ fn draw_pictures(
     traction: &[f64],
 ) -> Result<(), Box<dyn std::error::Error>> {
     let (w, h) = (grid.width, grid.height);
-    let particle = |shape: Arc<dyn Shape>, center: [f64; 2], angle: f64| Particle {
-        shape,
-        pose: Pose::new(center, angle),
-        conductivity: 1e-5,
-        external_force: [0.0; 2],
-        external_torque: 0.0,
+    let particle = |shape: Arc<dyn Shape>, center: [f64; 2], angle: f64| {
+        Particle::new(shape, Pose::new(center, angle), 1e-5)
     };
     let outlines = [
         Outline::of_particle(&particle(

@@ -8,12 +8,11 @@ use decomposition::{Comm, Environment};
 use depsim::dynamics::coupled::{CoupledModel, ForceSolver, MobilitySolver};
 use depsim::dynamics::stepper::{Heun, StepControl};
 use depsim::dynamics::time_loop::{march, RunConfig, RunSummary};
-use depsim::geometry::{Circle, Pose, Vec2};
+use depsim::geometry::Vec2;
 use depsim::io::checkpoint::Checkpoint;
 use depsim::physics::multipole::{Cylinder, MultipoleSolution};
 use depsim::physics::repulsion::Repulsion;
 use depsim::physics::{Particle, EPSILON_0};
-use std::sync::Arc;
 
 const SIGMA_F: f64 = 1e-4;
 const E0: f64 = 1.0 / 150e-6;
@@ -24,8 +23,8 @@ impl ForceSolver for Multipole {
         let cyl: Vec<Cylinder> = ps
             .iter()
             .map(|p| Cylinder {
-                center: p.pose.center,
-                radius: p.shape.bounding_radius(),
+                center: p.body.pose.center,
+                radius: p.body.shape.bounding_radius(),
                 conductivity: p.conductivity,
             })
             .collect();
@@ -51,7 +50,7 @@ impl MobilitySolver for LocalDrag {
             .map(|(p, (f, t))| {
                 (
                     [f[0] / xi, f[1] / xi],
-                    t / (xi * p.shape.bounding_radius().powi(2)),
+                    t / (xi * p.body.shape.bounding_radius().powi(2)),
                 )
             })
             .collect())
@@ -60,13 +59,7 @@ impl MobilitySolver for LocalDrag {
 
 fn pair(s1: f64, s2: f64) -> Vec<Particle> {
     let (c, d, th) = ([75e-6, 75e-6], 21.25e-6, 45f64.to_radians());
-    let p = |r: f64, x: Vec2, s: f64| Particle {
-        shape: Arc::new(Circle::new(r)),
-        pose: Pose::new(x, 0.0),
-        conductivity: s,
-        external_force: [0.0; 2],
-        external_torque: 0.0,
-    };
+    let p = |r: f64, x: Vec2, s: f64| Particle::circle(r, x, s);
     let (dx, dy) = (0.5 * d * th.cos(), 0.5 * d * th.sin());
     vec![
         p(9e-6, [c[0] - dx, c[1] - dy], s1),

@@ -340,7 +340,7 @@ fn warm_state_round_trip(comm: &Comm) {
         circle([86e-6, 84e-6], 4.5e-6, 1e-3),
     ];
     let mut b = a.clone();
-    b[1].pose.center[0] += 0.3e-6;
+    b[1].body.pose.center[0] += 0.3e-6;
     let mut s1 = ElectricSolver::new(&slab, comm, &el, &fl, ElectricOptions::default()).unwrap();
     s1.solve(comm, &fl, &el, &a).unwrap();
     let (c, q, u) = s1.warm_state(comm).unwrap();

@@ -74,8 +74,8 @@ fn random_suspension_is_regenerated_exactly_and_keeps_its_gaps() {
         "gaps below 4 cells"
     );
     for (k, p) in scene.particles.iter().enumerate() {
-        let r = p.shape.bounding_radius();
-        let [x, y] = p.pose.center;
+        let r = p.body.shape.bounding_radius();
+        let [x, y] = p.body.pose.center;
         let clear = (x - r)
             .min(y - r)
             .min(scene.grid.width - x - r)
@@ -101,20 +101,20 @@ fn check_chain_scene(scene: &Scene, count: usize, cells: usize) {
     );
     let (mut small, mut large, mut ellipses, mut less) = (0, 0, 0, 0);
     for (k, p) in scene.particles.iter().enumerate() {
-        let r = p.shape.bounding_radius();
-        if p.shape.is_rotation_invariant() {
+        let r = p.body.shape.bounding_radius();
+        if p.body.shape.is_rotation_invariant() {
             if (r - 3e-6).abs() < 1e-12 {
                 small += 1;
             } else if (r - 4.5e-6).abs() < 1e-12 {
                 large += 1;
             }
-        } else if (r - 6e-6).abs() < 1e-12 && (p.shape.min_half_width() - 3e-6).abs() < 1e-12 {
+        } else if (r - 6e-6).abs() < 1e-12 && (p.body.shape.min_half_width() - 3e-6).abs() < 1e-12 {
             ellipses += 1;
         }
         if p.conductivity < scene.fluid.conductivity {
             less += 1;
         }
-        let [x, y] = p.pose.center;
+        let [x, y] = p.body.pose.center;
         let clear = (x - r)
             .min(y - r)
             .min(scene.grid.width - x - r)

@@ -7,12 +7,10 @@
 //! `k = a / l`, `2l` the wall gap.
 
 use decomposition::{Comm, Environment};
-use depsim::geometry::{Circle, Pose};
 use depsim::grid::{Grid, SlabGrid};
 use depsim::physics::hydrodynamics::{HydroOptions, HydroSolver};
 use depsim::physics::{FluidModel, FluidParams, NetFlux, Particle};
 use std::f64::consts::PI;
-use std::sync::Arc;
 
 const MU: f64 = 1e-3;
 const HEIGHT: f64 = 100e-6;
@@ -38,13 +36,7 @@ fn coefficients(comm: &Comm, ny: usize, k: f64) -> (f64, f64) {
         net_flux: NetFlux::Zero,
     };
     let a = k * HEIGHT / 2.0;
-    let p = Particle {
-        shape: Arc::new(Circle::new(a)),
-        pose: Pose::new([0.75 * HEIGHT, HEIGHT / 2.0], 0.0),
-        conductivity: 1e-5,
-        external_force: [0.0; 2],
-        external_torque: 0.0,
-    };
+    let p = Particle::circle(a, [0.75 * HEIGHT, HEIGHT / 2.0], 1e-5);
     let mut solver = HydroSolver::new(&slab, &fluid, HydroOptions::default()).unwrap();
     let ps = std::slice::from_ref(&p);
     let f = 2e-9;

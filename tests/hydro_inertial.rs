@@ -43,16 +43,14 @@ fn setup(comm: &Comm) -> (SlabGrid, FluidParams, Particle) {
         net_flux: NetFlux::Free,
     };
     // Off the grid's symmetry lines on purpose.
-    let p = Particle {
-        shape: Arc::new(Circle::new(RADIUS)),
-        pose: Pose::new(
+    let p = Particle::new(
+        Arc::new(Circle::new(RADIUS)),
+        Pose::new(
             [0.5 * n as f64 * h + 0.3 * h, 0.5 * n as f64 * h - 0.2 * h],
             0.0,
         ),
-        conductivity: 1e-5,
-        external_force: [0.0; 2],
-        external_torque: 0.0,
-    };
+        1e-5,
+    );
     (slab, fluid, p)
 }
 

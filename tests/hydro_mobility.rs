@@ -3,7 +3,7 @@
 //! warm start from the previous solution cuts the constraint iterations.
 
 use decomposition::Environment;
-use depsim::geometry::{Circle, Ellipse, Pose};
+use depsim::geometry::{Ellipse, Pose};
 use depsim::grid::{Grid, SlabGrid};
 use depsim::physics::hydrodynamics::{HydroError, HydroOptions, HydroSolver};
 use depsim::physics::{FluidModel, FluidParams, NetFlux, Particle};
@@ -25,20 +25,12 @@ fn two_particle_mobility_is_symmetric_positive_definite_and_rigid() {
         net_flux: NetFlux::Free,
     };
     let particles = vec![
-        Particle {
-            shape: Arc::new(Circle::new(8e-6)),
-            pose: Pose::new([50e-6, 30e-6], 0.0),
-            conductivity: 1e-5,
-            external_force: [0.0; 2],
-            external_torque: 0.0,
-        },
-        Particle {
-            shape: Arc::new(Ellipse::new(9e-6, 4.5e-6)),
-            pose: Pose::new([72e-6, 38e-6], 0.7),
-            conductivity: 1e-5,
-            external_force: [0.0; 2],
-            external_torque: 0.0,
-        },
+        Particle::circle(8e-6, [50e-6, 30e-6], 1e-5),
+        Particle::new(
+            Arc::new(Ellipse::new(9e-6, 4.5e-6)),
+            Pose::new([72e-6, 38e-6], 0.7),
+            1e-5,
+        ),
     ];
     let opts = HydroOptions {
         rtol: 1e-10,
@@ -124,7 +116,7 @@ fn two_particle_mobility_is_symmetric_positive_definite_and_rigid() {
         .unwrap_err();
     assert!(matches!(err, HydroError::Load { particle: 0, .. }), "{err}");
     let mut outside = particles.clone();
-    outside[0].pose.center[1] = 3e-6;
+    outside[0].body.pose.center[1] = 3e-6;
     let err = solver.solve(comm, &outside, &loads).unwrap_err();
     assert!(err.to_string().contains("particle 0"), "{err}");
 }

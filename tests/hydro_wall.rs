@@ -12,14 +12,12 @@ mod cli_common;
 use cli_common::Bounded;
 
 use decomposition::{Comm, Environment};
-use depsim::geometry::{Circle, Pose};
 use depsim::grid::{Grid, SlabGrid};
 use depsim::physics::hydrodynamics::{HydroOptions, HydroSolver};
 use depsim::physics::{FluidModel, FluidParams, NetFlux, Particle};
 use std::f64::consts::PI;
 use std::path::PathBuf;
 use std::process::Command;
-use std::sync::Arc;
 
 const MU: f64 = 1e-3;
 const RADIUS: f64 = 10e-6;
@@ -44,13 +42,7 @@ fn solve(comm: &Comm, a_cells: usize, d_over_a: f64, box_radii: usize) -> (f64, 
         model: FluidModel::Stokes,
         net_flux: NetFlux::Free,
     };
-    let p = Particle {
-        shape: Arc::new(Circle::new(RADIUS)),
-        pose: Pose::new([0.5 * n as f64 * h, d_over_a * RADIUS], 0.0),
-        conductivity: 1e-5,
-        external_force: [0.0; 2],
-        external_torque: 0.0,
-    };
+    let p = Particle::circle(RADIUS, [0.5 * n as f64 * h, d_over_a * RADIUS], 1e-5);
     let mut solver = HydroSolver::new(&slab, &fluid, HydroOptions::default()).unwrap();
     let f = -1e-9;
     let s = solver

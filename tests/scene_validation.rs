@@ -596,19 +596,20 @@ fn design_example_parses_exactly() {
     let (p, q) = (&s.particles[0], &s.particles[1]);
     assert_eq!(s.info[0].kind, ShapeKind::Circle);
     assert!(
-        close(p.shape.bounding_radius(), 9.0 * um) && close(p.shape.min_half_width(), 9.0 * um)
+        close(p.body.shape.bounding_radius(), 9.0 * um)
+            && close(p.body.shape.min_half_width(), 9.0 * um)
     );
-    assert!(close(p.pose.center[0], 67.22 * um) && close(p.pose.center[1], 67.22 * um));
+    assert!(close(p.body.pose.center[0], 67.22 * um) && close(p.body.pose.center[1], 67.22 * um));
     assert_eq!(p.conductivity, 1e-5);
     assert_eq!((p.external_force, p.external_torque), ([0.0; 2], 0.0));
     assert_eq!(s.info[1].kind, ShapeKind::Ellipse);
     assert!(close(s.info[1].semi_axes[0], 9.0 * um) && close(s.info[1].semi_axes[1], 4.5 * um));
     assert!(
-        close(q.shape.point(0.0)[0], 9.0 * um)
-            && close(q.shape.point(std::f64::consts::FRAC_PI_2)[1], 4.5 * um)
+        close(q.body.shape.point(0.0)[0], 9.0 * um)
+            && close(q.body.shape.point(std::f64::consts::FRAC_PI_2)[1], 4.5 * um)
     );
-    assert_eq!(q.pose.angle, 0.0);
-    assert!(close(q.pose.center[0], 82.78 * um) && close(q.pose.center[1], 82.78 * um));
+    assert_eq!(q.body.pose.angle, 0.0);
+    assert!(close(q.body.pose.center[0], 82.78 * um) && close(q.body.pose.center[1], 82.78 * um));
     assert_eq!(q.conductivity, 1e-5);
     assert_eq!((s.time.end, s.time.max_step), (5.0, 0.05));
     assert_eq!(s.output.directory, Path::new("out/fig2c"));
@@ -622,7 +623,7 @@ fn design_example_parses_exactly() {
 #[test]
 fn angles_are_degrees_and_defaults_apply() {
     let s = Scene::from_toml(&edit("angle = 0.0", "angle = 30.0"), "t", &Limits::serial()).unwrap();
-    assert!((s.particles[1].pose.angle - std::f64::consts::PI / 6.0).abs() < 1e-15);
+    assert!((s.particles[1].body.pose.angle - std::f64::consts::PI / 6.0).abs() < 1e-15);
     // Only the required keys: every default of docs/scene.md.
     let minimal = "[domain]\ncells = [128, 128]\n[[particles]]\nshape = \"circle\"\nradius = 9\ncenter = [75, 75]\nconductivity = 1e-5\n";
     let s = Scene::from_toml(minimal, "t", &Limits::serial()).unwrap();
@@ -638,7 +639,7 @@ fn angles_are_degrees_and_defaults_apply() {
         (s.fluid.model, s.fluid.net_flux),
         (FluidModel::Auto, NetFlux::Free)
     );
-    assert_eq!(s.particles[0].pose.angle, 0.0);
+    assert_eq!(s.particles[0].body.pose.angle, 0.0);
     assert_eq!((s.time.end, s.time.max_step), (5.0, 0.05));
     assert_eq!(s.output.checkpoint_every, None);
     assert!((s.repulsion.range - 4.0 * s.grid.h).abs() < 1e-20);
@@ -689,7 +690,7 @@ fn default_scene_is_case_2c() {
     let radii: Vec<f64> = s
         .particles
         .iter()
-        .map(|p| p.shape.bounding_radius())
+        .map(|p| p.body.shape.bounding_radius())
         .collect();
     assert_eq!(radii, [9e-6, 4.5e-6]);
     assert!(s.info.iter().all(|i| i.kind == ShapeKind::Circle));
@@ -732,11 +733,14 @@ fn paper_pair_cases_follow_the_design_table() {
             assert_eq!(s.info[k].semi_axes, axes.map(|a| a * 1e-6), "{case}");
             assert_eq!(s.particles[k].conductivity, *sigma, "{case}");
             assert_eq!(
-                s.particles[k].pose.angle, 0.0,
+                s.particles[k].body.pose.angle, 0.0,
                 "{case}: major axis along the field"
             );
         }
-        let [a, b] = [s.particles[0].pose.center, s.particles[1].pose.center];
+        let [a, b] = [
+            s.particles[0].body.pose.center,
+            s.particles[1].body.pose.center,
+        ];
         let mid = [(a[0] + b[0]) / 2.0, (a[1] + b[1]) / 2.0];
         assert!(
             (mid[0] - 75e-6).abs() < 1e-11 && (mid[1] - 75e-6).abs() < 1e-11,

@@ -113,13 +113,11 @@ fn thin_ellipse_converges(comm: &Comm) {
     for n in cells {
         let grid = Grid::new(1.0, 1.0, n, n);
         let slab = SlabGrid::new(grid, comm, 5).unwrap();
-        let p = Particle {
-            shape: Arc::new(Ellipse::new(a, b)),
-            pose: Pose::new([0.5031, 0.4977], alpha),
-            conductivity: s,
-            external_force: [0.0; 2],
-            external_torque: 0.0,
-        };
+        let p = Particle::new(
+            Arc::new(Ellipse::new(a, b)),
+            Pose::new([0.5031, 0.4977], alpha),
+            s,
+        );
         let opts = ElectricOptions {
             exact_boundary: Some(Arc::new(|x: [f64; 2]| -x[0])),
             ..Default::default()

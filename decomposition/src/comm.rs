@@ -156,9 +156,16 @@ impl Comm {
         self.world.barrier();
     }
 
-    /// The MPI communicator, for collective parallel I/O only.
-    pub fn raw(&self) -> &SimpleCommunicator {
+    /// The MPI communicator, for the halo and point exchanges of this crate.
+    pub(crate) fn raw(&self) -> &SimpleCommunicator {
         &self.world
+    }
+
+    /// The C handle of the communicator, for a library that does collective parallel I/O
+    /// itself (parallel HDF5's MPI-IO driver, `H5Pset_fapl_mpio`). Its type is the MPI
+    /// binding's; callers pass it on without naming it.
+    pub fn io_handle(&self) -> mpi::ffi::MPI_Comm {
+        self.world.as_raw()
     }
 
     /// Global maximum (exact: max does not depend on order).
@@ -194,6 +201,18 @@ impl Comm {
     /// True on every rank if `flag` is true on any rank.
     pub fn any(&self, flag: bool) -> bool {
         self.sum_u64(u64::from(flag)) > 0
+    }
+
+    /// One outcome of a step that may fail on some ranks only (a file rank 0 writes, a check
+    /// of local data): `local` where it failed or where no rank failed, `Err(elsewhere())` on
+    /// the ranks that succeeded while another failed. Collective: after it, either every
+    /// rank goes on or none does, so no rank waits in a collective call another has left.
+    pub fn agree<T, E>(&self, local: Result<T, E>, elsewhere: impl FnOnce() -> E) -> Result<T, E> {
+        let failed = self.any(local.is_err());
+        match local {
+            Ok(_) if failed => Err(elsewhere()),
+            other => other,
+        }
     }
 
     /// Concatenation of every rank's `local` in rank order, on every rank.

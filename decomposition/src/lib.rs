@@ -31,8 +31,3 @@ pub use field::Field;
 pub use layout::{Layout, Side, Stagger};
 pub use partition::Partition;
 pub use points::PointSet;
-
-/// Raw MPI types for the one place that needs them: collective parallel I/O.
-pub mod raw {
-    pub use mpi::topology::SimpleCommunicator;
-}

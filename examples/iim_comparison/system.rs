@@ -90,7 +90,7 @@ pub fn assemble(
     boundary: &dyn Fn([f64; 2]) -> f64,
 ) -> Assembled {
     let (nx, ny, h) = (grid.nx as isize, grid.ny as isize, grid.h);
-    let inside = |i: isize, j: isize| p.level_set(grid.cell_center(i, j)) < 0.0;
+    let inside = |i: isize, j: isize| p.body.level_set(grid.cell_center(i, j)) < 0.0;
     let beta = |inn: bool| if inn { p.conductivity } else { sigma_f };
     let idx = |i: isize, j: isize| (i * ny + j) as usize;
     let ih2 = 1.0 / (h * h);
@@ -129,10 +129,10 @@ pub fn assemble(
             );
             irregular += 1;
             let xp = grid.cell_center(i, j);
-            let t = closest_parameter(p.shape.as_ref(), p.pose.to_body(xp));
-            let xs = p.pose.to_world(p.shape.point(t));
-            let n_out = p.pose.rotate(p.shape.normal(t));
-            let kappa = p.shape.curvature(t);
+            let t = closest_parameter(p.body.shape.as_ref(), p.body.pose.to_body(xp));
+            let xs = p.body.pose.to_world(p.body.shape.point(t));
+            let n_out = p.body.pose.rotate(p.body.shape.normal(t));
+            let kappa = p.body.shape.curvature(t);
             // ξ points from P's side into the other side.
             let (n, chi2) = if own {
                 (n_out, -kappa)
@@ -168,7 +168,7 @@ pub fn assemble(
                     for k in 1..5 {
                         let (di, dj) = OFFSETS[k];
                         let m = [xp[0] + 0.5 * h * di as f64, xp[1] + 0.5 * h * dj as f64];
-                        reference[k] = beta(p.level_set(m) < 0.0) / beta(own);
+                        reference[k] = beta(p.body.level_set(m) < 0.0) / beta(own);
                         reference[0] -= reference[k];
                     }
                     mpp(&loc, &pts, &reference).unwrap_or_else(|| {

@@ -88,8 +88,8 @@ impl<F: ForceSolver, M: MobilitySolver> CoupledModel<F, M> {
         self.particles
             .iter()
             .map(|p| BodyState {
-                center: p.pose.center,
-                angle: p.pose.angle,
+                center: p.body.pose.center,
+                angle: p.body.pose.angle,
             })
             .collect()
     }
@@ -100,8 +100,8 @@ impl<F: ForceSolver, M: MobilitySolver> RateModel for CoupledModel<F, M> {
 
     fn evaluate(&mut self, time: f64, states: &[BodyState]) -> Result<Vec<Evaluation>, String> {
         for (p, s) in self.particles.iter_mut().zip(states) {
-            p.pose.center = s.center;
-            p.pose.angle = s.angle;
+            p.body.pose.center = s.center;
+            p.body.pose.angle = s.angle;
         }
         let dep = self
             .forces
@@ -158,7 +158,7 @@ impl<F: ForceSolver, M: MobilitySolver> RateModel for CoupledModel<F, M> {
     }
 
     fn lever(&self, k: usize) -> Option<f64> {
-        let s = &self.particles[k].shape;
+        let s = &self.particles[k].body.shape;
         (!s.is_rotation_invariant()).then(|| s.bounding_radius())
     }
 

@@ -85,16 +85,9 @@ fn unflatten(states: &[f64], evals: &[f64]) -> (Vec<BodyState>, Vec<Evaluation>)
     (s, e)
 }
 
-/// Rank 0's I/O outcome on every rank, so that no rank goes on into a collective call that
-/// another has left.
-fn agree<T>(comm: &Comm, local: Result<T, String>) -> Result<T, String> {
-    let failed = comm.any(local.is_err());
-    match local {
-        Ok(_) if failed => {
-            Err("rank 0 could not write the run's files (its message says why)".into())
-        }
-        other => other,
-    }
+/// What the ranks other than 0 report when rank 0's file I/O failed ([`Comm::agree`]).
+fn rank0_failed() -> String {
+    "rank 0 could not write the run's files (its message says why)".into()
 }
 
 /// Checks a checkpoint's contents against the scene before anything is restored.
@@ -190,7 +183,7 @@ fn write_checkpoint<F: ForceSolver, M: MobilitySolver>(
     } else {
         Ok(())
     };
-    agree(comm, written)
+    comm.agree(written, rank0_failed)
 }
 
 /// The outputs before a restart, read back from `trajectories.csv` by rank 0 and shared, so
@@ -205,7 +198,7 @@ fn past_outputs(
     } else {
         Ok(String::new())
     };
-    let text = agree(comm, local)?;
+    let text = comm.agree(local, rank0_failed)?;
     let text = comm.broadcast_bytes(0, text.as_bytes());
     if text.is_empty() {
         return Ok(Vec::new());
@@ -271,8 +264,8 @@ pub fn march<F: ForceSolver, M: MobilitySolver>(
             model.forces.restore(&saved("force."))?;
             model.mobility.restore(&saved("mobility."))?;
             for (p, s) in model.particles.iter_mut().zip(&states) {
-                p.pose.center = s.center;
-                p.pose.angle = s.angle;
+                p.body.pose.center = s.center;
+                p.body.pose.angle = s.angle;
             }
             stepper.current = Some(e);
             stepper.dt = h.next_dt;
@@ -282,7 +275,7 @@ pub fn march<F: ForceSolver, M: MobilitySolver>(
             } else {
                 Ok(())
             };
-            agree(comm, cut)?;
+            comm.agree(cut, rank0_failed)?;
             summary.history = past_outputs(comm, &traj, model.particles.len())?;
         }
         None => {
@@ -292,7 +285,7 @@ pub fn march<F: ForceSolver, M: MobilitySolver>(
             } else {
                 Ok(())
             };
-            agree(comm, clear)?;
+            comm.agree(clear, rank0_failed)?;
         }
     }
     loop {
@@ -304,7 +297,7 @@ pub fn march<F: ForceSolver, M: MobilitySolver>(
             } else {
                 Ok(())
             };
-            agree(comm, rows)?;
+            comm.agree(rows, rank0_failed)?;
             on_output(t, &states, &evals, model)?;
             summary.history.push((t, states.clone(), evals));
             k_out += 1;

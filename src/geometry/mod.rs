@@ -4,12 +4,14 @@
 //! by a [`Pose`]. Parametrisations are `t ∈ [0, 2π)`, counter-clockwise, so the outward
 //! normal is the tangent turned clockwise by 90°.
 
+mod body;
 mod circle;
 mod ellipse;
 mod gap;
 mod markers;
 mod pose;
 
+pub use body::Body;
 pub use circle::Circle;
 pub use ellipse::Ellipse;
 pub use gap::{contact, Contact};

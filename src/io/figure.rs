@@ -42,7 +42,7 @@ impl Outline {
 
     /// A particle's boundary (256 points).
     pub fn of_particle(p: &Particle) -> Self {
-        Self::of_shape(p.shape.as_ref(), &p.pose, 256)
+        Self::of_shape(p.body.shape.as_ref(), &p.body.pose, 256)
     }
 }
 

@@ -26,7 +26,6 @@ use hdf5_sys::h5p::{
 use hdf5_sys::h5s::{
     H5S_seloper_t, H5Sclose, H5Screate_simple, H5Sselect_hyperslab, H5Sselect_none,
 };
-use mpi::traits::AsRaw;
 use std::path::{Path, PathBuf};
 
 /// An HDF5 file open on every rank of `comm` (MPI-IO driver), under a temporary name.
@@ -51,15 +50,17 @@ impl<'c> ParallelFile<'c> {
         let collective = transfer_mode(comm)?;
         let tmp = temporary_path(path);
         let file = hdf5::File::with_options()
-            .with_fapl(|p| p.mpio(comm.raw().as_raw(), None))
+            .with_fapl(|p| p.mpio(comm.io_handle(), None))
             .with_fcpl(|p| p.obj_track_times(false))
             .create(&tmp)
             .ctx(|| format!("creating {}", tmp.display()));
-        agree(comm, &file, || format!("creating {}", tmp.display()))?;
+        let file = comm.agree(file, || {
+            OutputError::OtherRank(format!("creating {}", tmp.display()))
+        })?;
         Ok(Self {
             comm,
             collective,
-            file: Some(file?),
+            file: Some(file),
             tmp,
             path: path.to_path_buf(),
         })
@@ -190,8 +191,7 @@ impl<'c> ParallelFile<'c> {
         } else {
             Ok(())
         };
-        agree(self.comm, &local, what)?;
-        local
+        self.comm.agree(local, || OutputError::OtherRank(what()))
     }
 
     /// A dataset holding `data` (identical on every rank), written by rank 0.
@@ -219,20 +219,18 @@ impl<'c> ParallelFile<'c> {
         let closed = file
             .close()
             .ctx(|| format!("closing {}", self.tmp.display()));
-        agree(self.comm, &closed, || {
-            format!("closing {}", self.tmp.display())
+        self.comm.agree(closed, || {
+            OutputError::OtherRank(format!("closing {}", self.tmp.display()))
         })?;
-        closed?;
         let renamed = if self.comm.is_root() {
             std::fs::rename(&self.tmp, &self.path)
                 .map_err(|e| OutputError::io("rename the finished file to", &self.path, e))
         } else {
             Ok(())
         };
-        agree(self.comm, &renamed, || {
-            format!("renaming {}", self.tmp.display())
+        self.comm.agree(renamed, || {
+            OutputError::OtherRank(format!("renaming {}", self.tmp.display()))
         })?;
-        renamed?;
         Ok(self.path.clone())
     }
 }
@@ -270,22 +268,24 @@ fn transfer_mode(comm: &Comm) -> Result<bool, OutputError> {
     }
 }
 
+/// A dataset name: non-empty ASCII letters, digits, `_` or `-` (`kind` names it in the error).
+pub(crate) fn check_name(kind: &str, name: &str) -> Result<(), OutputError> {
+    let ok = !name.is_empty()
+        && name
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-');
+    if ok {
+        Ok(())
+    } else {
+        Err(OutputError::invalid(format!(
+            "{kind} name {name:?} must be non-empty ASCII letters, digits, '_' or '-'"
+        )))
+    }
+}
+
 /// Rank 0's `text` on every rank.
 pub(crate) fn broadcast_text(comm: &Comm, text: &str) -> String {
     String::from_utf8_lossy(&comm.broadcast_bytes(0, text.as_bytes())).into_owned()
-}
-
-/// Makes every rank see a failure on any rank: returns `OtherRank` on the ranks that
-/// succeeded when another failed (the failing rank keeps its own error).
-pub(crate) fn agree<T>(
-    comm: &Comm,
-    local: &Result<T, OutputError>,
-    what: impl FnOnce() -> String,
-) -> Result<(), OutputError> {
-    if comm.any(local.is_err()) && local.is_ok() {
-        return Err(OutputError::OtherRank(what()));
-    }
-    Ok(())
 }
 
 /// Scalar and string attributes on any object (collective: every rank, same values).

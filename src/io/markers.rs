@@ -6,9 +6,25 @@
 //! all of them and rank 0 writes.
 
 use super::error::OutputError;
-use super::h5file::{broadcast_text, Attributes, ParallelFile};
-use super::snapshot::{agree_local, check_name, MarkerData};
+use super::h5file::{broadcast_text, check_name, Attributes, ParallelFile};
 use decomposition::Comm;
+
+/// A per-marker quantity of `components` values per marker, in the order of the ids.
+#[derive(Debug, Clone, Copy)]
+pub struct MarkerQuantity<'a> {
+    pub name: &'a str,
+    pub unit: &'a str,
+    pub components: usize,
+    pub values: &'a [f64],
+}
+
+/// This rank's boundary markers: unique global ids, positions `[x0, y0, x1, y1, ...]`.
+#[derive(Debug, Clone, Default)]
+pub struct MarkerData<'a> {
+    pub ids: &'a [u64],
+    pub positions: &'a [f64],
+    pub quantities: Vec<MarkerQuantity<'a>>,
+}
 
 /// All markers, sorted by id: ids, positions (2 per marker), `(name, unit, k, values)`.
 #[derive(Debug, Clone, PartialEq)]
@@ -51,7 +67,9 @@ fn check_local(m: &MarkerData) -> Result<(), OutputError> {
 
 /// Gathers every rank's markers onto all ranks and sorts them by id.
 pub fn gather(comm: &Comm, m: &MarkerData) -> Result<GatheredMarkers, OutputError> {
-    agree_local(comm, check_local(m), "checking the markers to write")?;
+    comm.agree(check_local(m), || {
+        OutputError::OtherRank("checking the markers to write".into())
+    })?;
     // The quantity list must be the same everywhere (its names become datasets).
     let names: String = m
         .quantities
@@ -59,8 +77,7 @@ pub fn gather(comm: &Comm, m: &MarkerData) -> Result<GatheredMarkers, OutputErro
         .map(|q| format!("{}:{}:{};", q.name, q.unit, q.components))
         .collect();
     let same = broadcast_text(comm, &names) == names;
-    agree_local(
-        comm,
+    comm.agree(
         if same {
             Ok(())
         } else {
@@ -68,7 +85,7 @@ pub fn gather(comm: &Comm, m: &MarkerData) -> Result<GatheredMarkers, OutputErro
                 "marker quantities differ between ranks (every rank must pass the same names)",
             ))
         },
-        "checking the marker quantities",
+        || OutputError::OtherRank("checking the marker quantities".into()),
     )?;
     let ids = comm.all_gather_u64(m.ids);
     let pos = comm.all_gather_f64(m.positions);

@@ -33,12 +33,11 @@ pub use error::OutputError;
 pub use figure::{plot_field, Arrow, FieldPlot, Outline, PlotArea};
 pub use h5file::{temporary_path, Attributes, ParallelFile, TRANSFER_VARIABLE};
 pub use lineplot::{plot_lines, LinePlot, Series};
-pub use markers::GatheredMarkers;
+pub use markers::{GatheredMarkers, MarkerData, MarkerQuantity};
 pub use picture::{gather_arrows, plot_cell_field};
 pub use resume::read_layout;
 pub use series::{snapshot_name, write_atomic, OutputSeries, XDMF_NAME};
 pub use snapshot::{
-    stagger_name, write_snapshot, FieldData, MarkerData, MarkerQuantity, ParticleRecord, RunInfo,
-    Snapshot, SnapshotLayout,
+    stagger_name, write_snapshot, FieldData, ParticleRecord, RunInfo, Snapshot, SnapshotLayout,
 };
 pub use xdmf::{xdmf_document, SeriesEntry};

@@ -11,7 +11,6 @@
 
 use super::error::OutputError;
 use super::figure::{plot_field, Arrow, FieldPlot, PlotArea};
-use super::h5file::agree;
 use crate::grid::Grid;
 use decomposition::{Comm, Field, Stagger};
 use std::path::Path;
@@ -66,6 +65,7 @@ pub fn plot_cell_field(
     } else {
         Ok(None)
     };
-    agree(comm, &drawn, || format!("drawing {}", path.display()))?;
-    drawn
+    comm.agree(drawn, || {
+        OutputError::OtherRank(format!("drawing {}", path.display()))
+    })
 }

@@ -9,7 +9,7 @@
 //! crash never sees a half-written file, and `fields.xmf` only lists finished files.
 
 use super::error::OutputError;
-use super::h5file::{agree, temporary_path};
+use super::h5file::temporary_path;
 use super::resume::read_layout;
 use super::snapshot::{write_snapshot, RunInfo, Snapshot, SnapshotLayout};
 use super::xdmf::{xdmf_document, SeriesEntry};
@@ -42,8 +42,9 @@ impl OutputSeries {
         } else {
             Ok(())
         };
-        agree(comm, &made, || format!("creating {}", dir.display()))?;
-        made?;
+        comm.agree(made, || {
+            OutputError::OtherRank(format!("creating {}", dir.display()))
+        })?;
         Ok(Self {
             dir: dir.to_path_buf(),
             grid: grid.clone(),
@@ -83,10 +84,9 @@ impl OutputSeries {
                 }
             }
         }
-        agree(comm, &read, || {
-            format!("reading the series in {}", dir.display())
+        comm.agree(read, || {
+            OutputError::OtherRank(format!("reading the series in {}", dir.display()))
         })?;
-        read?;
         series.write_index(comm)?;
         Ok(series)
     }
@@ -127,8 +127,9 @@ impl OutputSeries {
         } else {
             Ok(())
         };
-        agree(comm, &written, || format!("writing {}", xmf.display()))?;
-        written
+        comm.agree(written, || {
+            OutputError::OtherRank(format!("writing {}", xmf.display()))
+        })
     }
 }
 

@@ -26,7 +26,8 @@
 //! the file does not depend on which rank owned which marker.
 
 use super::error::OutputError;
-use super::h5file::{agree, Attributes, ParallelFile};
+use super::h5file::{check_name, Attributes, ParallelFile};
+use super::markers::MarkerData;
 use crate::grid::Grid;
 use crate::physics::motion::{BodyState, Evaluation};
 use decomposition::{Comm, Field, Stagger};
@@ -97,23 +98,6 @@ impl ParticleRecord {
     }
 }
 
-/// A per-marker quantity of `components` values per marker, in the order of the ids.
-#[derive(Debug, Clone, Copy)]
-pub struct MarkerQuantity<'a> {
-    pub name: &'a str,
-    pub unit: &'a str,
-    pub components: usize,
-    pub values: &'a [f64],
-}
-
-/// This rank's boundary markers: unique global ids, positions `[x0, y0, x1, y1, ...]`.
-#[derive(Debug, Clone, Default)]
-pub struct MarkerData<'a> {
-    pub ids: &'a [u64],
-    pub positions: &'a [f64],
-    pub quantities: Vec<MarkerQuantity<'a>>,
-}
-
 /// Everything written at one output time.
 #[derive(Debug, Clone, Copy)]
 pub struct Snapshot<'a> {
@@ -144,20 +128,6 @@ pub fn stagger_name(s: Stagger) -> &'static str {
         Stagger::Cell => "cell",
         Stagger::FaceX => "face_x",
         Stagger::FaceY => "face_y",
-    }
-}
-
-pub(crate) fn check_name(kind: &str, name: &str) -> Result<(), OutputError> {
-    let ok = !name.is_empty()
-        && name
-            .chars()
-            .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-');
-    if ok {
-        Ok(())
-    } else {
-        Err(OutputError::invalid(format!(
-            "{kind} name {name:?} must be non-empty ASCII letters, digits, '_' or '-'"
-        )))
     }
 }
 
@@ -227,7 +197,9 @@ pub fn write_snapshot(
         }
         Ok(())
     })();
-    agree_local(comm, checked, "checking the fields to write")?;
+    comm.agree(checked, || {
+        OutputError::OtherRank("checking the fields to write".into())
+    })?;
     let markers = match snap.markers {
         Some(m) => Some(super::markers::gather(comm, m)?),
         None => None,
@@ -357,14 +329,4 @@ fn write_particles(file: &ParallelFile, p: &[ParticleRecord]) -> Result<(), Outp
         ds.attr_str("unit", unit)?;
     }
     Ok(())
-}
-
-/// Makes an error on one rank an error on all (see [`agree`]).
-pub(crate) fn agree_local<T>(
-    comm: &Comm,
-    local: Result<T, OutputError>,
-    what: &str,
-) -> Result<T, OutputError> {
-    agree(comm, &local, || what.to_string())?;
-    local
 }

@@ -3,7 +3,6 @@
 pub mod electrostatics;
 pub mod hydrodynamics;
 pub mod motion;
-pub mod mst;
 pub mod multipole;
 mod particle;
 mod properties;

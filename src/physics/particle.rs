@@ -1,12 +1,12 @@
-//! A rigid particle: its shape, where it is, what it conducts, and any external load.
+//! A rigid particle: its body (shape and pose), what it conducts, and any external load.
 
-use crate::geometry::{Pose, Shape, Vec2};
+use crate::geometry::{Body, Circle, Pose, Shape, Vec2};
 use std::sync::Arc;
 
 #[derive(Debug, Clone)]
 pub struct Particle {
-    pub shape: Arc<dyn Shape>,
-    pub pose: Pose,
+    /// Shape and where it is.
+    pub body: Body,
     /// Electric conductivity σ_k, S/m.
     pub conductivity: f64,
     /// External force added to the DEP force, N/m.
@@ -16,21 +16,37 @@ pub struct Particle {
 }
 
 impl Particle {
-    /// The pose that places the shape on the grid: the particle's own, except that a shape
-    /// a rotation leaves unchanged (a circle) is placed unrotated. Its markers, control points
-    /// and contours then stay where they are as it spins, so its discretisation, and every
-    /// force and velocity computed from it, do not depend on its angle: a spinning circle
-    /// sees the same interface data at every angle.
-    pub fn frame(&self) -> Pose {
-        if self.shape.is_rotation_invariant() {
-            Pose::new(self.pose.center, 0.0)
-        } else {
-            self.pose
+    /// `shape` placed at `pose`, conductivity σ (S/m), no external load.
+    pub fn new(shape: Arc<dyn Shape>, pose: Pose, conductivity: f64) -> Self {
+        Self {
+            body: Body::new(shape, pose),
+            conductivity,
+            external_force: [0.0; 2],
+            external_torque: 0.0,
         }
     }
 
-    /// Level set in domain coordinates: negative inside.
-    pub fn level_set(&self, x: Vec2) -> f64 {
-        self.shape.level_set(self.frame().to_body(x))
+    /// A circle of `radius` (m) centred at `center`, at angle 0.
+    pub fn circle(radius: f64, center: Vec2, conductivity: f64) -> Self {
+        Self::new(
+            Arc::new(Circle::new(radius)),
+            Pose::new(center, 0.0),
+            conductivity,
+        )
+    }
+
+    /// The same particle with the external force (N/m) and torque (N m/m) added to its loads.
+    pub fn with_external_load(self, force: Vec2, torque: f64) -> Self {
+        Self {
+            external_force: force,
+            external_torque: torque,
+            ..self
+        }
+    }
+}
+
+impl AsRef<Body> for Particle {
+    fn as_ref(&self) -> &Body {
+        &self.body
     }
 }

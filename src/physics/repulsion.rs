@@ -16,7 +16,7 @@
 //! quadratic form for particle–particle and particle–wall collisions in fictitious-domain
 //! particulate flow).
 
-use crate::geometry::{contact, Vec2};
+use crate::geometry::Vec2;
 use crate::physics::Particle;
 
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -41,19 +41,20 @@ impl Repulsion {
     pub fn loads(&self, particles: &[Particle], width: f64, height: f64) -> Vec<(Vec2, f64)> {
         let mut out = vec![([0.0, 0.0], 0.0); particles.len()];
         let add = |out: &mut Vec<(Vec2, f64)>, k: usize, at: Vec2, f: Vec2| {
-            let c = particles[k].pose.center;
+            let c = particles[k].body.pose.center;
             out[k].0[0] += f[0];
             out[k].0[1] += f[1];
             out[k].1 += (at[0] - c[0]) * f[1] - (at[1] - c[1]) * f[0];
         };
         for (i, a) in particles.iter().enumerate() {
             for (j, b) in particles.iter().enumerate().skip(i + 1) {
-                let dc = (b.pose.center[0] - a.pose.center[0])
-                    .hypot(b.pose.center[1] - a.pose.center[1]);
-                if dc > a.shape.bounding_radius() + b.shape.bounding_radius() + self.range {
+                let dc = (b.body.pose.center[0] - a.body.pose.center[0])
+                    .hypot(b.body.pose.center[1] - a.body.pose.center[1]);
+                if dc > a.body.shape.bounding_radius() + b.body.shape.bounding_radius() + self.range
+                {
                     continue;
                 }
-                let k = contact(a.shape.as_ref(), &a.frame(), b.shape.as_ref(), &b.frame());
+                let k = a.body.contact(&b.body);
                 let m = self.magnitude(k.gap);
                 if m > 0.0 {
                     let f = [m * k.direction[0], m * k.direction[1]];
@@ -62,14 +63,14 @@ impl Repulsion {
                 }
             }
             // Walls: outward normal n of each side, the wall at `n · x = level`.
-            let frame = a.frame();
+            let frame = a.body.frame();
             for (n, level) in [
                 ([-1.0, 0.0], 0.0),
                 ([1.0, 0.0], width),
                 ([0.0, -1.0], 0.0),
                 ([0.0, 1.0], height),
             ] {
-                let at = frame.to_world(a.shape.support_point(frame.unrotate(n)));
+                let at = frame.to_world(a.body.shape.support_point(frame.unrotate(n)));
                 let gap = level * (n[0] + n[1]) - (at[0] * n[0] + at[1] * n[1]);
                 let m = self.magnitude(gap);
                 if m > 0.0 {
@@ -88,13 +89,7 @@ mod tests {
     use std::sync::Arc;
 
     fn particle(shape: Arc<dyn crate::geometry::Shape>, c: Vec2, angle: f64) -> Particle {
-        Particle {
-            shape,
-            pose: Pose::new(c, angle),
-            conductivity: 1.0,
-            external_force: [0.0; 2],
-            external_torque: 0.0,
-        }
+        Particle::new(shape, Pose::new(c, angle), 1.0)
     }
 
     #[test]

@@ -8,8 +8,10 @@ use crate::physics::Particle;
 
 /// A lower bound on [`gap`] from the bounding discs: `|c_a − c_b| − R_a − R_b`.
 pub fn gap_lower_bound(a: &Particle, b: &Particle) -> f64 {
-    let (ca, cb) = (a.pose.center, b.pose.center);
-    (ca[0] - cb[0]).hypot(ca[1] - cb[1]) - a.shape.bounding_radius() - b.shape.bounding_radius()
+    let (ca, cb) = (a.body.pose.center, b.body.pose.center);
+    (ca[0] - cb[0]).hypot(ca[1] - cb[1])
+        - a.body.shape.bounding_radius()
+        - b.body.shape.bounding_radius()
 }
 
 /// Smallest [`gap`] over all pairs (`None` with fewer than two particles). Pairs are visited
@@ -36,7 +38,13 @@ pub fn min_gap(particles: &[Particle]) -> Option<f64> {
 /// Surface-to-surface gap, metres: positive apart, zero touching, negative overlapping (then
 /// minus the deepest penetration of one boundary into the other).
 pub fn gap(a: &Particle, b: &Particle) -> f64 {
-    contact(a.shape.as_ref(), &a.pose, b.shape.as_ref(), &b.pose).gap
+    contact(
+        a.body.shape.as_ref(),
+        &a.body.pose,
+        b.body.shape.as_ref(),
+        &b.body.pose,
+    )
+    .gap
 }
 
 #[cfg(test)]
@@ -47,13 +55,7 @@ mod tests {
     use std::sync::Arc;
 
     fn particle(shape: Arc<dyn Shape>, c: Vec2, angle: f64) -> Particle {
-        Particle {
-            shape,
-            pose: Pose::new(c, angle),
-            conductivity: 1.0,
-            external_force: [0.0; 2],
-            external_torque: 0.0,
-        }
+        Particle::new(shape, Pose::new(c, angle), 1.0)
     }
 
     #[test]
@@ -101,7 +103,11 @@ mod tests {
         let n = 1500;
         let sample = |p: &Particle| -> Vec<Vec2> {
             (0..n)
-                .map(|k| p.pose.to_world(p.shape.point(k as f64 * TAU / n as f64)))
+                .map(|k| {
+                    p.body
+                        .pose
+                        .to_world(p.body.shape.point(k as f64 * TAU / n as f64))
+                })
                 .collect()
         };
         let mut checked = 0;
@@ -129,8 +135,8 @@ mod tests {
             } else {
                 // Overlapping: some sample of one lies inside the other.
                 assert!(
-                    sp.iter().any(|&x| q.level_set(x) < 1e-9)
-                        || sq.iter().any(|&x| p.level_set(x) < 1e-9)
+                    sp.iter().any(|&x| q.body.level_set(x) < 1e-9)
+                        || sq.iter().any(|&x| p.body.level_set(x) < 1e-9)
                 );
             }
         }

@@ -9,6 +9,7 @@
 //! Both stages collect problems instead of stopping at the first; a scene is returned only
 //! when there are none. The key reference is `docs/scene.md`.
 
+mod checker;
 mod error;
 mod gap;
 mod particles;

@@ -4,17 +4,21 @@
 //! checks even if another of its keys (its conductivity, say) is wrong, so that one file
 //! reports all of its problems; the scene is built only if every check passed.
 
+use super::checker::{Checker, UM};
 use super::gap::{gap, gap_lower_bound};
 use super::raw::{RawParticle, RawShape};
-use super::validate::{Checker, SOLVER_MIN_WALL_CELLS, UM};
 use super::{ParticleInfo, ShapeKind};
 use crate::geometry::{Circle, Ellipse, Pose, Shape};
 use crate::grid::Grid;
+use crate::physics::electrostatics::resolution::{
+    MIN_GAP_CELLS, MIN_HALF_WIDTH_CELLS, MIN_WALL_CELLS,
+};
 use crate::physics::Particle;
 use std::sync::Arc;
 
-/// Fewest cells across a particle's smallest semi-axis.
-pub const MIN_CELLS_ACROSS: f64 = 3.0;
+/// Fewest cells across a particle's smallest semi-axis, the scene's own rule: twice the least
+/// the electric solver accepts ([`MIN_HALF_WIDTH_CELLS`]).
+pub const MIN_CELLS_ACROSS: f64 = 2.0 * MIN_HALF_WIDTH_CELLS;
 
 /// A particle's geometry, if its shape, size and centre are valid, and whether all its keys are.
 type Checked = (Option<(Particle, ParticleInfo)>, bool);
@@ -108,14 +112,13 @@ fn particle(c: &mut Checker, i: usize, p: &RawParticle, grid: Option<&Grid>) -> 
         RawShape::Circle => (ShapeKind::Circle, Arc::new(Circle::new(a * UM))),
         RawShape::Ellipse => (ShapeKind::Ellipse, Arc::new(Ellipse::new(a * UM, b * UM))),
     };
-    let particle = Particle {
-        shape: body,
-        pose: Pose::new(center, angle.to_radians()),
-        // Placeholders only when `ok` is false, and then no scene is built.
-        conductivity: sigma.unwrap_or(f64::NAN),
-        external_force: force.unwrap_or([0.0; 2]),
-        external_torque: torque.unwrap_or(0.0),
-    };
+    // Placeholders only when `ok` is false, and then no scene is built.
+    let particle = Particle::new(
+        body,
+        Pose::new(center, angle.to_radians()),
+        sigma.unwrap_or(f64::NAN),
+    )
+    .with_external_load(force.unwrap_or([0.0; 2]), torque.unwrap_or(0.0));
     let info = ParticleInfo {
         kind,
         semi_axes: [a * UM, b * UM],
@@ -152,8 +155,8 @@ fn half_extents(info: &ParticleInfo, angle: f64) -> [f64; 2] {
 
 /// Clear of the domain boundary, and resolved by the grid.
 fn fits(c: &mut Checker, i: usize, p: &Particle, info: &ParticleInfo, g: &Grid) -> bool {
-    let [x, y] = p.pose.center;
-    let [ex, ey] = half_extents(info, p.pose.angle);
+    let [x, y] = p.body.pose.center;
+    let [ex, ey] = half_extents(info, p.body.pose.angle);
     let sides = [
         (x - ex, "x = 0"),
         (g.width - (x + ex), "x = width"),
@@ -175,7 +178,7 @@ fn fits(c: &mut Checker, i: usize, p: &Particle, info: &ParticleInfo, g: &Grid) 
             ),
         );
     } else {
-        let least = SOLVER_MIN_WALL_CELLS * g.h;
+        let least = MIN_WALL_CELLS * g.h;
         let near: Vec<String> = sides
             .iter()
             .filter(|(clearance, _)| *clearance < least)
@@ -185,7 +188,7 @@ fn fits(c: &mut Checker, i: usize, p: &Particle, info: &ParticleInfo, g: &Grid) 
             c.err(
                 &key(i, "center"),
                 format!(
-                    "particle comes closer to the domain boundary than {SOLVER_MIN_WALL_CELLS} \
+                    "particle comes closer to the domain boundary than {MIN_WALL_CELLS} \
                      grid cells ({} µm), the least clearance the electric solver resolves, at \
                      {}; move it or refine the grid",
                     least / UM,
@@ -195,7 +198,7 @@ fn fits(c: &mut Checker, i: usize, p: &Particle, info: &ParticleInfo, g: &Grid) 
             ok = false;
         }
     }
-    let cells = p.shape.min_half_width() / g.h;
+    let cells = p.body.shape.min_half_width() / g.h;
     if cells < MIN_CELLS_ACROSS {
         let size_key = match info.kind {
             ShapeKind::Circle => "radius",
@@ -206,7 +209,7 @@ fn fits(c: &mut Checker, i: usize, p: &Particle, info: &ParticleInfo, g: &Grid) 
             format!(
                 "particle too small for the grid: its smallest semi-axis {} µm spans {cells:.2} \
                  cells of {} µm, fewer than {MIN_CELLS_ACROSS}; use more cells or a larger particle",
-                p.shape.min_half_width() / UM,
+                p.body.shape.min_half_width() / UM,
                 g.h / UM
             ),
         );
@@ -239,9 +242,7 @@ pub(super) fn particles(
                 .chain(&ij.semi_axes)
                 .fold(0.0, |m: f64, &s| m.max(s));
             // The electric solver needs this much fluid between two surfaces.
-            let min_gap = grid
-                .as_ref()
-                .map_or(0.0, |g| super::validate::SOLVER_MIN_GAP_CELLS * g.h);
+            let min_gap = grid.as_ref().map_or(0.0, |g| MIN_GAP_CELLS * g.h);
             if gap_lower_bound(pi, pj) > (1e-9 * size).max(min_gap) {
                 continue;
             }
@@ -268,7 +269,7 @@ pub(super) fn particles(
                         "is {:.4} µm from particles[{i}], closer than {} grid cells ({:.4} µm), \
                          the least gap the electric solver resolves; move it or refine the grid",
                         g / UM,
-                        super::validate::SOLVER_MIN_GAP_CELLS,
+                        MIN_GAP_CELLS,
                         min_gap / UM
                     ),
                 );

@@ -4,100 +4,21 @@
 //! checks that need other keys (particles against the grid, pairs of particles) run only on
 //! the parts that passed their own checks, so one mistake does not cascade into many.
 
+use super::checker::{Checker, UM};
 use super::error::SceneError;
 use super::particles::particles;
 use super::raw::*;
 use super::read::Lines;
 use super::{Limits, OutputParams, RepulsionParams, Scene, SolverParams, TimeParams};
 use crate::grid::Grid;
+use crate::physics::electrostatics::resolution::MIN_GAP_CELLS;
 use crate::physics::{ElectricParams, FluidModel, FluidParams, NetFlux};
 use decomposition::Partition;
 
-/// µm → m.
-pub(super) const UM: f64 = 1e-6;
 /// Largest cell count per axis (memory, not numerics, is the limit).
 pub const MAX_CELLS: i64 = 1 << 20;
 /// Relative round-off allowed between the x and y cell sizes.
 const SQUARE_TOLERANCE: f64 = 1e-9;
-
-pub(super) struct Checker<'a> {
-    lines: &'a Lines,
-    errors: &'a mut Vec<SceneError>,
-}
-
-impl Checker<'_> {
-    pub(super) fn err(&mut self, path: &str, msg: impl Into<String>) {
-        // A key without a line of its own (missing) points at its table.
-        let line = self.lines.get(path).or_else(|| {
-            let parent = path.rsplit_once('.').map_or("", |(p, _)| p);
-            self.lines.get(parent)
-        });
-        self.errors.push(SceneError::new(path, line, msg));
-    }
-
-    pub(super) fn required<T>(&mut self, path: &str, v: Option<T>, what: &str) -> Option<T> {
-        // A key the reader dropped for its type is not also missing.
-        if v.is_none() && !self.errors.iter().any(|e| e.path == path) {
-            self.err(path, format!("missing required key ({what})"));
-        }
-        v
-    }
-
-    pub(super) fn finite(&mut self, path: &str, v: f64) -> Option<f64> {
-        if v.is_finite() {
-            Some(v)
-        } else {
-            self.err(path, format!("must be a finite number, got {v}"));
-            None
-        }
-    }
-
-    /// `v > 0` and finite.
-    pub(super) fn positive(&mut self, path: &str, v: f64, unit: &str) -> Option<f64> {
-        let v = self.finite(path, v)?;
-        if v > 0.0 {
-            Some(v)
-        } else {
-            self.err(path, format!("must be positive, got {v}{unit}"));
-            None
-        }
-    }
-
-    pub(super) fn positive_or(
-        &mut self,
-        path: &str,
-        v: Option<f64>,
-        default: f64,
-        unit: &str,
-    ) -> Option<f64> {
-        self.positive(path, v.unwrap_or(default), unit)
-    }
-
-    /// Exactly two entries.
-    pub(super) fn two<T: Copy + std::fmt::Debug>(&mut self, path: &str, v: &[T]) -> Option<[T; 2]> {
-        match v {
-            [a, b] => Some([*a, *b]),
-            _ => {
-                self.err(
-                    path,
-                    format!("must have exactly 2 entries, got {}: {v:?}", v.len()),
-                );
-                None
-            }
-        }
-    }
-
-    /// Two finite numbers.
-    pub(super) fn finite_pair(&mut self, path: &str, v: &[f64]) -> Option<[f64; 2]> {
-        let v = self.two(path, v)?;
-        if v.iter().all(|x| x.is_finite()) {
-            Some(v)
-        } else {
-            self.err(path, format!("must be finite numbers, got {v:?}"));
-            None
-        }
-    }
-}
 
 pub fn validate(
     raw: &RawScene,
@@ -105,7 +26,7 @@ pub fn validate(
     limits: &Limits,
     errors: &mut Vec<SceneError>,
 ) -> Option<Scene> {
-    let mut c = Checker { lines, errors };
+    let mut c = Checker::new(lines, errors);
     let grid = domain(&mut c, raw.domain.as_ref(), limits);
     let electric = electric(&mut c, raw.electric.as_ref());
     let fluid = fluid(&mut c, raw.fluid.as_ref());
@@ -319,30 +240,23 @@ fn repulsion(c: &mut Checker, r: Option<&RawRepulsion>, h: Option<f64>) -> Optio
     })
 }
 
-/// Closest particle gap the electric solver accepts, in cells.
-pub const SOLVER_MIN_GAP_CELLS: f64 = 2.0;
-
-/// Closest a particle boundary may come to the domain boundary for the electric solver, in
-/// cells (its stencils need that much room).
-pub const SOLVER_MIN_WALL_CELLS: f64 = 3.0;
-
 /// A repulsion range (µm) of at most 2 cells lets a pair reach a gap the electric solver
 /// refuses (docs/dynamics.md). Not checked while the domain is invalid.
 fn range_beyond_solver_gap(c: &mut Checker, v: f64, h: Option<f64>) -> Option<f64> {
     let Some(h) = h else { return Some(v) };
     let cells = v * UM / h;
-    if cells > SOLVER_MIN_GAP_CELLS {
+    if cells > MIN_GAP_CELLS {
         Some(v)
     } else {
         c.err(
             "repulsion.range",
             format!(
-                "{v} µm is {cells:.3} cells of {:.4} µm; it must exceed {SOLVER_MIN_GAP_CELLS} \
+                "{v} µm is {cells:.3} cells of {:.4} µm; it must exceed {MIN_GAP_CELLS} \
                  cells ({:.4} µm): the electric solver refuses particles closer than \
-                 {SOLVER_MIN_GAP_CELLS} cells, so a shorter repulsion range lets a pair reach \
+                 {MIN_GAP_CELLS} cells, so a shorter repulsion range lets a pair reach \
                  such a gap",
                 h / UM,
-                SOLVER_MIN_GAP_CELLS * h / UM
+                MIN_GAP_CELLS * h / UM
             ),
         );
         None

@@ -59,13 +59,7 @@ pub fn electrodes(left: f64, right: f64) -> ElectricParams {
 }
 
 pub fn particle(shape: Arc<dyn Shape>, center: [f64; 2], angle: f64, sigma: f64) -> Particle {
-    Particle {
-        shape,
-        pose: Pose::new(center, angle),
-        conductivity: sigma,
-        external_force: [0.0; 2],
-        external_torque: 0.0,
-    }
+    Particle::new(shape, Pose::new(center, angle), sigma)
 }
 
 pub fn circle(center: [f64; 2], radius: f64, sigma: f64) -> Particle {

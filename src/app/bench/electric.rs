@@ -5,13 +5,11 @@
 //! cold and warm-started after a quarter-cell move of both particles.
 
 use super::{Error, ParetoPoint};
-use crate::geometry::{Circle, Pose};
 use crate::grid::{Grid, SlabGrid};
 use crate::physics::electrostatics::{ElectricOptions, ElectricSolver};
 use crate::physics::{ElectricParams, FluidModel, FluidParams, NetFlux, Particle};
 use decomposition::{Comm, Field};
 use std::fmt::Write;
-use std::sync::Arc;
 use std::time::Instant;
 
 macro_rules! w {
@@ -27,13 +25,7 @@ pub fn electric(comm: &Comm, cells: &[usize]) -> Result<(String, Vec<ParetoPoint
     let place = |shift: f64| {
         let c1 = [c[0] - 0.5 * d * th.cos() + shift, c[1] - 0.5 * d * th.sin()];
         let c2 = [c[0] + 0.5 * d * th.cos(), c[1] + 0.5 * d * th.sin() + shift];
-        let p = |r: f64, x| Particle {
-            shape: Arc::new(Circle::new(r)),
-            pose: Pose::new(x, 0.0),
-            conductivity: 1e-5,
-            external_force: [0.0; 2],
-            external_torque: 0.0,
-        };
+        let p = |r: f64, x| Particle::circle(r, x, 1e-5);
         vec![p(9.0 * um, c1), p(4.5 * um, c2)]
     };
     let fluid = FluidParams {
@@ -70,17 +62,7 @@ pub fn electric(comm: &Comm, cells: &[usize]) -> Result<(String, Vec<ParetoPoint
         for _ in 0..reps {
             let mut u = Field::zeros(solver.layout.clone());
             let t1 = Instant::now();
-            prep = Some(solver.mg.solve(
-                comm,
-                &f,
-                &mut u,
-                &crate::solvers::krylov::KrylovParams {
-                    rtol: opts.poisson_rtol,
-                    atol: 0.0,
-                    max_iters: 200,
-                    restart: 40,
-                },
-            ));
+            prep = Some(solver.plain_poisson(comm, &f, &mut u));
             t_poisson = t_poisson.min(t1.elapsed().as_secs_f64());
         }
         let prep = prep.unwrap();

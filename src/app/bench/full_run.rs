@@ -122,7 +122,9 @@ pub fn full_run(comm: &Comm, cells: &[usize]) -> Result<(String, Vec<ParetoPoint
         .particles
         .iter()
         .zip(&reference.last)
-        .map(|(p, s)| (s.center[0] - p.pose.center[0]).hypot(s.center[1] - p.pose.center[1]))
+        .map(|(p, s)| {
+            (s.center[0] - p.body.pose.center[0]).hypot(s.center[1] - p.body.pose.center[1])
+        })
         .fold(0.0, f64::max);
     let mut out = String::new();
     w!(

@@ -4,17 +4,14 @@
 //! electric problem's multigrid-preconditioned FGMRES; the drag error against Faxén's series.
 
 use super::{Error, ParetoPoint};
-use crate::geometry::{Circle, Pose};
 use crate::grid::{Grid, SlabGrid};
 use crate::physics::hydrodynamics::{HydroOptions, HydroSolver};
 use crate::physics::{FluidModel, FluidParams, NetFlux, Particle};
 use crate::solvers::krylov::KrylovParams;
 use crate::solvers::multigrid::{Multigrid, YBoundary};
-use crate::solvers::stokes::line_mg::{ColumnBc, LineMultigrid};
-use crate::solvers::stokes::GHOST;
+use crate::solvers::stokes::{PlainPoisson, GHOST};
 use decomposition::{Comm, Field, Stagger};
 use std::fmt::Write;
-use std::sync::Arc;
 use std::time::Instant;
 
 macro_rules! w {
@@ -52,25 +49,20 @@ pub fn hydro(comm: &Comm, cells: &[usize]) -> Result<(String, Vec<ParetoPoint>),
             net_flux: NetFlux::Zero,
         };
         let a = k * height / 2.0;
-        let p = Particle {
-            shape: Arc::new(Circle::new(a)),
-            pose: Pose::new([height / 2.0, height / 2.0], 0.0),
-            conductivity: 1e-5,
-            external_force: [0.0; 2],
-            external_torque: 0.0,
-        };
+        let p = Particle::circle(a, [height / 2.0, height / 2.0], 1e-5);
         let mut solver = HydroSolver::new(&slab, &fluid, HydroOptions::default())?;
         let f = 1e-9;
         let sol = solver.solve(comm, &[p], &[([f, 0.0], 0.0)])?;
         let err = f / (mu * sol.velocities[0][0]) / faxen(k) - 1.0;
         // Plain Poisson solve: cell-centred, Dirichlet walls, to the same 1e-10.
-        let lay = slab.layout(Stagger::Cell, GHOST, true)?;
-        let mut mg = LineMultigrid::new(lay.clone(), ColumnBc::DirichletHalf, 0.0);
-        let b = Field::from_fn(lay.clone(), |i, j| ((i * 7 + j * 13) % 11) as f64 - 5.0);
-        let mut x = Field::zeros(lay);
+        let mut mg = PlainPoisson::new(&slab)?;
+        let b = Field::from_fn(mg.layout().clone(), |i, j| {
+            ((i * 7 + j * 13) % 11) as f64 - 5.0
+        });
+        let mut x = Field::zeros(mg.layout().clone());
         comm.barrier();
         let t0 = Instant::now();
-        let (cycles, _) = mg.solve(comm, &b, &mut x, 1e-10, 100);
+        let cycles = mg.solve(comm, &b, &mut x, 1e-10, 100);
         let tp = comm.max(t0.elapsed().as_secs_f64());
         let tv = comm.max(sol.wall_time);
         let lay = slab.layout(Stagger::Cell, 1, false)?;

@@ -57,8 +57,8 @@ fn write_fields(
         .particles
         .iter()
         .map(|p| BodyState {
-            center: p.pose.center,
-            angle: p.pose.angle,
+            center: p.body.pose.center,
+            angle: p.body.pose.angle,
         })
         .collect();
     let evals: Vec<Evaluation> = sol
@@ -77,9 +77,10 @@ fn write_fields(
         .iter()
         .map(|m| ((m.particle as u64) << 32) | m.index as u64)
         .collect();
-    let flat = |f: &dyn Fn(&crate::physics::mst::MarkerRecord) -> [f64; 2]| -> Vec<f64> {
-        mine.iter().flat_map(f).collect()
-    };
+    let flat =
+        |f: &dyn Fn(&crate::physics::electrostatics::mst::MarkerRecord) -> [f64; 2]| -> Vec<f64> {
+            mine.iter().flat_map(f).collect()
+        };
     let positions = flat(&|m| m.position);
     let normals = flat(&|m| m.normal);
     let traction = flat(&|m| m.traction);
@@ -146,11 +147,11 @@ fn view(scene: &Scene) -> [f64; 4] {
     let r = scene
         .particles
         .iter()
-        .map(|p| p.shape.bounding_radius())
+        .map(|p| p.body.shape.bounding_radius())
         .fold(0.0, f64::max);
     let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
     for p in &scene.particles {
-        let (c, b) = (p.pose.center, p.shape.bounding_radius());
+        let (c, b) = (p.body.pose.center, p.body.shape.bounding_radius());
         (x0, x1, y0, y1) = (
             x0.min(c[0] - b),
             x1.max(c[0] + b),

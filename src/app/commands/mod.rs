@@ -89,7 +89,7 @@ pub fn reynolds_number(scene: &Scene, evals: &[Evaluation]) -> f64 {
         .iter()
         .zip(evals)
         .map(|(p, e)| {
-            f.density * e.velocity[0].hypot(e.velocity[1]) * 2.0 * p.shape.bounding_radius()
+            f.density * e.velocity[0].hypot(e.velocity[1]) * 2.0 * p.body.shape.bounding_radius()
                 / f.viscosity
         })
         .fold(0.0, f64::max)

@@ -10,9 +10,8 @@
 //! (LeVeque & Li 1994; Li & Ito 2006, §6.1).
 
 use super::{ControlPoints, JumpData, Regions};
-use crate::geometry::closest_parameter;
+use crate::geometry::{closest_parameter, Body};
 use crate::grid::Grid;
-use crate::physics::Particle;
 use decomposition::Field;
 
 /// One grid-line crossing seen from an owned cell.
@@ -74,7 +73,7 @@ impl Crossings {
     /// Crossings of the owned columns `owned` (labels from `regions`).
     pub fn new(
         grid: &Grid,
-        particles: &[Particle],
+        bodies: &[impl AsRef<Body>],
         regions: &Regions,
         owned: std::ops::Range<usize>,
     ) -> Self {
@@ -91,7 +90,7 @@ impl Crossings {
                         continue;
                     }
                     let k = (lp.max(lq) - 1) as usize;
-                    let p = &particles[k];
+                    let p = bodies[k].as_ref();
                     let frame = p.frame();
                     let xp = grid.cell_center(i, j);
                     let xq = grid.cell_center(i + di, j + dj);

@@ -3,8 +3,8 @@
 //! Labels cover the cells a rank stores (owned columns plus the ghost columns inside the
 //! domain), so stencils and fits near slab edges see the same labels on every rank.
 
+use crate::geometry::Body;
 use crate::grid::Grid;
-use crate::physics::Particle;
 use std::ops::Range;
 
 #[derive(Debug, Clone)]
@@ -18,11 +18,11 @@ pub struct Regions {
 
 impl Regions {
     /// Labels of columns `columns` (clipped to the domain).
-    pub fn new(grid: &Grid, particles: &[Particle], columns: Range<isize>) -> Self {
+    pub fn new(grid: &Grid, bodies: &[impl AsRef<Body>], columns: Range<isize>) -> Self {
         let columns = columns.start.max(0)..columns.end.min(grid.nx as isize);
         let ny = grid.ny;
         let mut labels = vec![0u32; columns.len() * ny];
-        for (k, p) in particles.iter().enumerate() {
+        for (k, p) in bodies.iter().map(AsRef::as_ref).enumerate() {
             let r = p.shape.bounding_radius();
             let c = p.pose.center;
             let lo = |v: f64| ((v - r) / grid.h - 1.0).floor() as isize;

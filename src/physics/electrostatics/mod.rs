@@ -1,7 +1,7 @@
 //! Electrostatics of the particle suspension: `div(σ grad φ) = 0`, σ piecewise constant,
 //! `[φ] = 0` and `[σ ∂φ/∂n] = 0` on each particle boundary, `φ = φ_L` at x = 0, `φ = φ_R`
 //! at x = W, `∂φ/∂y = 0` at y = 0, H; `E = −grad φ`; DEP force and torque from the Maxwell
-//! stress ([`crate::physics::mst`]).
+//! stress ([`mst`]).
 //!
 //! Method: the augmented immersed interface method ([`crate::operators::iim`], [`schur`]):
 //! GMRES over the jump `q = [∂φ/∂n]` at control points, each iteration one
@@ -12,7 +12,9 @@
 
 mod fields;
 pub mod geometry;
+pub mod mst;
 mod report;
+pub mod resolution;
 pub mod schur;
 mod solver;
 
@@ -21,11 +23,11 @@ pub use report::{ForcesReport, GridReport, ParticleReport};
 pub use solver::{ElectricSolver, PotentialSolution, GHOST};
 
 use crate::grid::SlabGrid;
-use crate::physics::mst::{self, MarkerRecord};
 use crate::physics::{ElectricParams, FluidParams, Particle};
 use crate::solvers::krylov::KrylovParams;
 use crate::solvers::multigrid::MultigridError;
 use decomposition::{Comm, DecompositionError, Field};
+use mst::MarkerRecord;
 use std::sync::Arc;
 use std::time::Instant;
 

@@ -1,13 +1,14 @@
 //! The electric solver object: multigrid hierarchy, electrode solution and warm-start
 //! state, reused across particle moves.
 
-use super::geometry::{owner_column, validate, InterfaceGeometry};
+use super::geometry::{owner_column, InterfaceGeometry};
+use super::resolution::validate;
 use super::schur::{Augmented, AugmentedSpace};
 use super::{ElectricError, ElectricOptions};
 use crate::grid::SlabGrid;
 use crate::operators::iim::JumpData;
 use crate::physics::{ElectricParams, FluidParams, Particle};
-use crate::solvers::krylov::{fgmres_inexact, KrylovParams};
+use crate::solvers::krylov::{fgmres_inexact, KrylovParams, KrylovReport};
 use crate::solvers::multigrid::{Multigrid, YBoundary};
 use decomposition::{Comm, Field, Layout, Stagger};
 use std::sync::Arc;
@@ -31,7 +32,7 @@ pub struct PotentialSolution {
 pub struct ElectricSolver {
     pub slab: SlabGrid,
     pub layout: Arc<Layout>,
-    pub mg: Multigrid,
+    mg: Multigrid,
     pub fluid_conductivity: f64,
     pub opts: ElectricOptions,
     /// Potential of the electrodes (or exact boundary data) alone.
@@ -126,6 +127,13 @@ impl ElectricSolver {
         u.fill_halo(comm);
         self.warm = Some((counts, q, u));
         Ok(())
+    }
+
+    /// One constant-coefficient Poisson solve `Δ_h u = rhs` by this solver's multigrid-
+    /// preconditioned FGMRES at its `poisson_rtol`, `u` the start and the result: the unit of
+    /// cost its benchmark compares the electric solve with (the solve carries no particles).
+    pub fn plain_poisson(&self, comm: &Comm, rhs: &Field, u: &mut Field) -> KrylovReport {
+        self.mg.solve(comm, rhs, u, &self.opts.poisson_params())
     }
 
     /// Potential of the boundary data alone (no particles).

@@ -192,8 +192,11 @@ impl HydroSolver {
         let mut pos = Vec::new();
         let mut bodies = Vec::new();
         for (k, p) in particles.iter().enumerate() {
-            let set =
-                MarkerSet::with_spacing(&*p.shape, &p.frame(), self.options.marker_spacing * h);
+            let set = MarkerSet::with_spacing(
+                &*p.body.shape,
+                &p.body.frame(),
+                self.options.marker_spacing * h,
+            );
             let start = pos.len();
             let mut rel = Vec::with_capacity(set.len());
             for m in &set.markers {
@@ -207,7 +210,7 @@ impl HydroSolver {
                     });
                 }
                 pos.push(x);
-                let c = p.pose.center;
+                let c = p.body.pose.center;
                 rel.push([(x[0] - c[0]) / h, (x[1] - c[1]) / h]);
             }
             bodies.push(BodyMarkers {

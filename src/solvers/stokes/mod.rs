@@ -26,9 +26,10 @@ pub mod mac;
 
 use crate::grid::SlabGrid;
 use crate::solvers::krylov::{fgmres, KrylovParams, KrylovReport, Space};
-use decomposition::{Comm, DecompositionError, Field, Stagger};
+use decomposition::{Comm, DecompositionError, Field, Layout, Stagger};
 use fourier::FourierStokes;
 use line_mg::{ColumnBc, LineMultigrid};
+use std::sync::Arc;
 
 /// Mean flow along the periodic channel.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -318,6 +319,42 @@ fn precondition(
     // Unsteady form (Cahouet–Chabard): p = −d + c φ.
     for ((zp, d), f) in z.p.raw_mut().iter_mut().zip(minus_d.raw()).zip(phi.raw()) {
         *zp = d + c * f;
+    }
+}
+
+/// A plain cell-centred Poisson problem `−Δ_h x = b`, periodic in x with Dirichlet walls,
+/// solved by V-cycles of the line multigrid the Stokes solver preconditions with: the unit of
+/// cost `depsim bench hydro` compares a rigid-body velocity solve with.
+#[derive(Debug)]
+pub struct PlainPoisson {
+    mg: LineMultigrid,
+    layout: Arc<Layout>,
+}
+
+impl PlainPoisson {
+    pub fn new(slab: &SlabGrid) -> Result<Self, DecompositionError> {
+        let layout = slab.layout(Stagger::Cell, GHOST, true)?;
+        Ok(Self {
+            mg: LineMultigrid::new(layout.clone(), ColumnBc::DirichletHalf, 0.0),
+            layout,
+        })
+    }
+
+    /// The layout of `b` and `x`.
+    pub fn layout(&self) -> &Arc<Layout> {
+        &self.layout
+    }
+
+    /// V-cycles from `x` until `|b − A x| ≤ rtol |b|` (at most `max_cycles`); the cycles taken.
+    pub fn solve(
+        &mut self,
+        comm: &Comm,
+        b: &Field,
+        x: &mut Field,
+        rtol: f64,
+        max_cycles: usize,
+    ) -> usize {
+        self.mg.solve(comm, b, x, rtol, max_cycles).0
     }
 }
 

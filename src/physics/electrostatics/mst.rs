@@ -13,9 +13,10 @@
 //! global marker-id order ([`Comm::keyed_sums`]), so the result is independent of the
 //! decomposition.
 
+use super::geometry::{owner_column, InterfaceGeometry};
+use super::resolution::min_gap;
 use crate::geometry::Vec2;
 use crate::operators::iim::LocalFit;
-use crate::physics::electrostatics::geometry::{min_gap, owner_column, InterfaceGeometry};
 use crate::physics::Particle;
 use decomposition::{Comm, Field};
 
@@ -73,7 +74,7 @@ pub fn surface_forces(
         let ep = [ef[0] + jd.q * jd.normal[0], ef[1] + jd.q * jd.normal[1]];
         let mk = &geo.controls[k].markers.markers[m];
         let tn = traction(eps, ef, mk.normal);
-        let c = particles[k].pose.center;
+        let c = particles[k].body.pose.center;
         let r = [mk.x[0] - c[0], mk.x[1] - c[1]];
         let w = mk.weight;
         keys.push(key(k, m));
@@ -119,14 +120,14 @@ pub fn surface_forces(
 /// other particle or wall, at most the particle's bounding radius.
 pub fn contour_offset(k: usize, particles: &[Particle], width: f64, height: f64, h: f64) -> f64 {
     let p = &particles[k];
-    let mut clear = p.shape.bounding_radius();
+    let mut clear = p.body.shape.bounding_radius();
     for (l, o) in particles.iter().enumerate() {
         if l != k {
             clear = clear.min(0.5 * min_gap(p, o, 0.25 * h));
         }
     }
-    let c = p.pose.center;
-    let r = p.shape.bounding_radius();
+    let c = p.body.pose.center;
+    let r = p.body.shape.bounding_radius();
     let wall = (c[0] - r)
         .min(width - c[0] - r)
         .min(c[1] - r)
@@ -151,25 +152,25 @@ pub fn contour_forces(
     let (mut keys, mut bins, mut vals) = (vec![], vec![], vec![]);
     for (k, p) in particles.iter().enumerate() {
         let d = delta[k];
-        let frame = p.frame();
-        let len = p.shape.perimeter() + std::f64::consts::TAU * d;
+        let frame = p.body.frame();
+        let len = p.body.shape.perimeter() + std::f64::consts::TAU * d;
         let n = crate::geometry::symmetric_count(2.0 * len / h, 64);
         let dt = std::f64::consts::TAU / n as f64;
         for m in 0..n {
             let t = m as f64 * dt;
-            let nb = p.shape.normal(t);
-            let xb = p.shape.point(t);
+            let nb = p.body.shape.normal(t);
+            let xb = p.body.shape.point(t);
             let x = frame.to_world([xb[0] + d * nb[0], xb[1] + d * nb[1]]);
             if !own.contains(&owner_column(x[0], h, nx)) {
                 continue;
             }
             let nw = frame.rotate(nb);
-            let w = p.shape.speed(t) * (1.0 + p.shape.curvature(t) * d) * dt;
+            let w = p.body.shape.speed(t) * (1.0 + p.body.shape.curvature(t) * d) * dt;
             let vals3 = match LocalFit::new(x, h, &geo.regions, None) {
                 Some(f) => {
                     let g = f.eval(potential, 0.0, 0.0);
                     let tn = traction(eps, [-g[1], -g[2]], nw);
-                    let c = p.pose.center;
+                    let c = p.body.pose.center;
                     let r = [x[0] - c[0], x[1] - c[1]];
                     [w * tn[0], w * tn[1], w * (r[0] * tn[1] - r[1] * tn[0])]
                 }

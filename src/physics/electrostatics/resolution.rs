@@ -1,0 +1,102 @@
+//! What the electric solver needs of a scene on its grid, and the check of it: the rules
+//! scene validation imports, so that a scene that passes validation is one the solver accepts.
+//!
+//! ```text
+//!   smallest half-width of a particle   ≥ 1.5 h   (a least-squares fit on each side)
+//!   particle boundary to the box walls  ≥ 3 h     (fit stencils of ~2.6 h inside the box)
+//!   gap between two particle boundaries ≥ 2 h     (fits that see one interface only)
+//! ```
+
+use super::ElectricError;
+use crate::geometry::MarkerSet;
+use crate::grid::SlabGrid;
+use crate::physics::Particle;
+
+/// Fewest grid cells across a particle's smallest half-width.
+pub const MIN_HALF_WIDTH_CELLS: f64 = 1.5;
+
+/// Fewest grid cells between a particle boundary and the domain boundary.
+pub const MIN_WALL_CELLS: f64 = 3.0;
+
+/// Fewest grid cells between the boundaries of two particles.
+pub const MIN_GAP_CELLS: f64 = 2.0;
+
+/// Checks the particles against the grid: positive conductivity, resolved, inside the box
+/// with room for the IIM stencils, and apart from each other.
+pub fn validate(slab: &SlabGrid, particles: &[Particle]) -> Result<(), ElectricError> {
+    let g = &slab.grid;
+    let h = g.h;
+    for (k, p) in particles.iter().enumerate() {
+        if !(p.conductivity > 0.0 && p.conductivity.is_finite()) {
+            return Err(ElectricError::Input(format!(
+                "particle {k}: conductivity must be positive and finite, got {}",
+                p.conductivity
+            )));
+        }
+        let [cx, cy] = p.body.pose.center;
+        if !(cx.is_finite() && cy.is_finite() && p.body.pose.angle.is_finite()) {
+            return Err(ElectricError::Input(format!(
+                "particle {k}: centre and angle must be finite, got ({cx}, {cy}), {}",
+                p.body.pose.angle
+            )));
+        }
+        let w = p.body.shape.min_half_width();
+        if !(w.is_finite() && w >= MIN_HALF_WIDTH_CELLS * h) {
+            return Err(ElectricError::Input(format!(
+                "particle {k}: smallest half-width {w:e} m is below {MIN_HALF_WIDTH_CELLS} grid cells ({:e} m); refine the grid",
+                MIN_HALF_WIDTH_CELLS * h
+            )));
+        }
+        let m = MarkerSet::with_spacing(p.body.shape.as_ref(), &p.body.frame(), 0.25 * h);
+        for mk in &m.markers {
+            let [x, y] = mk.x;
+            let clear = x.min(g.width - x).min(y).min(g.height - y);
+            if clear.is_nan() || clear < MIN_WALL_CELLS * h {
+                return Err(ElectricError::Input(format!(
+                    "particle {k}: boundary comes within {clear:e} m of the box walls; it must stay {MIN_WALL_CELLS} grid cells ({:e} m) inside",
+                    MIN_WALL_CELLS * h
+                )));
+            }
+        }
+    }
+    for a in 0..particles.len() {
+        for b in a + 1..particles.len() {
+            let gap = min_gap(&particles[a], &particles[b], 0.25 * h);
+            if gap < MIN_GAP_CELLS * h {
+                return Err(ElectricError::Input(format!(
+                    "particles {a} and {b} overlap or are closer than {MIN_GAP_CELLS} grid cells (gap {gap:e} m, {MIN_GAP_CELLS} h = {:e} m)",
+                    MIN_GAP_CELLS * h
+                )));
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Smallest distance between the boundaries of `a` and `b` (0 if they overlap), from
+/// markers `spacing` apart.
+pub fn min_gap(a: &Particle, b: &Particle, spacing: f64) -> f64 {
+    let ca = a.body.pose.center;
+    let dc = (ca[0] - b.body.pose.center[0]).hypot(ca[1] - b.body.pose.center[1]);
+    let bound = dc - a.body.shape.bounding_radius() - b.body.shape.bounding_radius();
+    if bound > 20.0 * spacing {
+        return bound;
+    }
+    let ma = MarkerSet::with_spacing(a.body.shape.as_ref(), &a.body.frame(), spacing);
+    let mb = MarkerSet::with_spacing(b.body.shape.as_ref(), &b.body.frame(), spacing);
+    let mut gap = f64::INFINITY;
+    for x in &ma.markers {
+        if b.body.level_set(x.x) < 0.0 {
+            return 0.0;
+        }
+        for y in &mb.markers {
+            gap = gap.min((x.x[0] - y.x[0]).hypot(x.x[1] - y.x[1]));
+        }
+    }
+    for y in &mb.markers {
+        if a.body.level_set(y.x) < 0.0 {
+            return 0.0;
+        }
+    }
+    gap
+}

@@ -9,7 +9,7 @@ use decomposition::Environment;
 use depsim::geometry::{Circle, Pose};
 use depsim::grid::{Grid, SlabGrid};
 use depsim::physics::electrostatics::{ElectricOptions, ElectricSolver};
-use depsim::physics::{ElectricParams, FluidModel, FluidParams, NetFlux, Particle};
+use depsim::physics::{ElectricParams, FluidParams, Particle};
 use std::sync::Arc;
 
 struct Exact {
@@ -78,14 +78,7 @@ fn main() {
         ratios = vec![1e-3, 0.1, 10.0, 1e3];
     }
     let sf = 1.0;
-    let fluid = FluidParams {
-        conductivity: sf,
-        relative_permittivity: 1.0,
-        viscosity: 1.0,
-        density: 1.0,
-        model: FluidModel::Stokes,
-        net_flux: NetFlux::Free,
-    };
+    let fluid = FluidParams::new(sf, 1.0, 1.0, 1.0);
     let electric = ElectricParams {
         left_potential: 0.0,
         right_potential: 0.0,

@@ -9,7 +9,7 @@ use decomposition::Environment;
 use depsim::geometry::{Circle, Ellipse, Pose, Shape};
 use depsim::grid::{Grid, SlabGrid};
 use depsim::physics::electrostatics::{solve_forces, ElectricOptions, ForcesReport};
-use depsim::physics::{ElectricParams, FluidModel, FluidParams, NetFlux, Particle};
+use depsim::physics::{ElectricParams, FluidParams, Particle};
 use std::sync::Arc;
 
 fn main() {
@@ -40,14 +40,7 @@ fn main() {
         ],
         other => panic!("unknown scene {other}"),
     };
-    let fluid = FluidParams {
-        conductivity: 1e-4,
-        relative_permittivity: 80.0,
-        viscosity: 1e-3,
-        density: 1e3,
-        model: FluidModel::Stokes,
-        net_flux: NetFlux::Free,
-    };
+    let fluid = FluidParams::water();
     let electric = ElectricParams {
         left_potential: -0.5,
         right_potential: 0.5,

@@ -7,7 +7,7 @@
 use decomposition::Environment;
 use depsim::grid::{Grid, SlabGrid};
 use depsim::physics::hydrodynamics::{HydroOptions, HydroSolver};
-use depsim::physics::{FluidModel, FluidParams, NetFlux, Particle};
+use depsim::physics::{FluidParams, NetFlux, Particle};
 
 /// Faxén's drag coefficient `F / (μ U)` for a cylinder midway between plates a distance 2l
 /// apart, `k = a / l` (Faxén 1946; quoted by Happel & Brenner, *Low Reynolds Number
@@ -30,14 +30,7 @@ fn main() {
     let height = 100e-6;
     let grid = Grid::new(aspect as f64 * 0.5 * height, height, aspect * ny / 2, ny);
     let slab = SlabGrid::new(grid, comm, 2).unwrap();
-    let fluid = FluidParams {
-        conductivity: 1e-4,
-        relative_permittivity: 80.0,
-        viscosity: 1e-3,
-        density: 1000.0,
-        model: FluidModel::Stokes,
-        net_flux: NetFlux::Zero,
-    };
+    let fluid = FluidParams::water().with_net_flux(NetFlux::Zero);
     let a = k * height / 2.0;
     let particle = Particle::circle(a, [aspect as f64 * 0.25 * height, height / 2.0], 1e-5);
     let mut opts = HydroOptions {

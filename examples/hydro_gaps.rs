@@ -5,7 +5,7 @@ use decomposition::Environment;
 use depsim::geometry::{Circle, Ellipse, Pose, Shape};
 use depsim::grid::{Grid, SlabGrid};
 use depsim::physics::hydrodynamics::{HydroOptions, HydroSolver};
-use depsim::physics::{FluidModel, FluidParams, NetFlux, Particle};
+use depsim::physics::{FluidParams, Particle};
 use std::sync::Arc;
 
 fn particle(shape: Arc<dyn Shape>, center: [f64; 2]) -> Particle {
@@ -18,14 +18,7 @@ fn main() {
     let grid = Grid::new(150e-6, 150e-6, 256, 256);
     let h = grid.h;
     let slab = SlabGrid::new(grid, comm, 2).unwrap();
-    let fluid = FluidParams {
-        conductivity: 1e-4,
-        relative_permittivity: 80.0,
-        viscosity: 1e-3,
-        density: 1000.0,
-        model: FluidModel::Stokes,
-        net_flux: NetFlux::Free,
-    };
+    let fluid = FluidParams::water();
     let loads = [([1e-12, 0.0], 0.0), ([-1e-12, 0.5e-12], 1e-18)];
     for gap in [8.0, 4.0, 2.0, 1.0] {
         let d = (13.5e-6 + gap * h) / 2f64.sqrt();

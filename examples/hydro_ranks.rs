@@ -7,7 +7,7 @@ use depsim::geometry::{Ellipse, Pose};
 use depsim::grid::{Grid, SlabGrid};
 use depsim::physics::hydrodynamics::inertial::InertialFlow;
 use depsim::physics::hydrodynamics::{HydroOptions, HydroSolver, RigidReport};
-use depsim::physics::{FluidModel, FluidParams, NetFlux, Particle};
+use depsim::physics::{FluidParams, Particle};
 use std::sync::Arc;
 
 fn main() {
@@ -15,14 +15,7 @@ fn main() {
     let comm = env.comm();
     let grid = Grid::new(150e-6, 100e-6, 96, 64);
     let slab = SlabGrid::new(grid, comm, 2).unwrap();
-    let fluid = FluidParams {
-        conductivity: 1e-4,
-        relative_permittivity: 80.0,
-        viscosity: 1e-3,
-        density: 1000.0,
-        model: FluidModel::Stokes,
-        net_flux: NetFlux::Free,
-    };
+    let fluid = FluidParams::water();
     // The circle straddles the periodic seam; the ellipse sits across slab boundaries.
     let particles = vec![
         Particle::circle(12e-6, [4e-6, 40e-6], 1e-5),

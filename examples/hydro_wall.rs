@@ -16,7 +16,7 @@
 use decomposition::{Comm, Environment};
 use depsim::grid::{Grid, SlabGrid};
 use depsim::physics::hydrodynamics::{HydroOptions, HydroSolver, RigidSolution};
-use depsim::physics::{FluidModel, FluidParams, NetFlux, Particle};
+use depsim::physics::{FluidParams, NetFlux, Particle};
 
 /// Jeffrey & Onishi (1981): resistance `F / (μ U)` per unit length for translation normal to
 /// the wall.
@@ -70,14 +70,7 @@ fn measure(comm: &Comm, c: &Case) -> Measured {
     let grid = Grid::new(nx as f64 * h, ny as f64 * h, nx, ny);
     let width = grid.width;
     let slab = SlabGrid::new(grid, comm, 2).unwrap();
-    let fluid = FluidParams {
-        conductivity: 1e-4,
-        relative_permittivity: 80.0,
-        viscosity: MU,
-        density: 1000.0,
-        model: FluidModel::Stokes,
-        net_flux: c.net_flux,
-    };
+    let fluid = FluidParams::new(1e-4, 80.0, MU, 1000.0).with_net_flux(c.net_flux);
     let particle = Particle::circle(RADIUS, [0.5 * width, c.d_over_a * RADIUS], 1e-5);
     let opts = HydroOptions {
         marker_spacing: c.spacing,

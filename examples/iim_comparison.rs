@@ -34,7 +34,7 @@ use depsim::operators::iim::LocalFit;
 use depsim::physics::electrostatics::geometry::InterfaceGeometry;
 use depsim::physics::electrostatics::mst;
 use depsim::physics::electrostatics::{ElectricOptions, ElectricSolver, GHOST};
-use depsim::physics::{ElectricParams, FluidModel, FluidParams, NetFlux, Particle};
+use depsim::physics::{ElectricParams, FluidParams, Particle};
 use depsim::solvers::krylov::KrylovParams;
 use depsim::solvers::multigrid::{Multigrid, YBoundary};
 use std::sync::Arc;
@@ -194,14 +194,7 @@ fn main() {
         ratios = vec![1e-3, 0.1, 10.0, 1e3];
     }
     let sf = 1.0;
-    let fluid = FluidParams {
-        conductivity: sf,
-        relative_permittivity: 1.0,
-        viscosity: 1.0,
-        density: 1.0,
-        model: FluidModel::Stokes,
-        net_flux: NetFlux::Free,
-    };
+    let fluid = FluidParams::new(sf, 1.0, 1.0, 1.0);
     let electric = ElectricParams {
         left_potential: 0.0,
         right_potential: 0.0,

@@ -2,20 +2,9 @@
 //! obey the scene's symmetry and agree bitwise across rank counts, and the HDF5 file is the
 //! same per `h5diff` (the `/run` group, which records the rank count, excluded).
 
-mod cli_common;
-use cli_common::Bounded;
+use testing::Bounded;
 
-use std::path::{Path, PathBuf};
-use std::process::Command;
-
-const BIN: &str = env!("CARGO_BIN_EXE_depsim");
-
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("depsim-cli-forces-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
+use std::path::Path;
 
 /// Two equal circles mirror-symmetric about x = W/2 on a horizontal line: the forces are
 /// mirror images (F1x = −F2x, F1y = F2y).
@@ -38,20 +27,7 @@ png = true
 "#;
 
 fn run(ranks: usize, dir: &Path) -> serde_json::Value {
-    std::fs::write(dir.join("scene.toml"), SCENE).unwrap();
-    let out = Command::new("mpirun")
-        .args([
-            "--oversubscribe",
-            "-n",
-            &ranks.to_string(),
-            BIN,
-            "forces",
-            "scene.toml",
-            "--json",
-        ])
-        .current_dir(dir)
-        .env("OMPI_ALLOW_RUN_AS_ROOT", "1")
-        .env("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1")
+    let out = testing::depsim(ranks, dir, &["forces", "scene.toml", "--json"])
         .bounded_output()
         .expect("mpirun not found: install OpenMPI (scripts/setup.sh)");
     assert!(
@@ -68,6 +44,7 @@ fn f(v: &serde_json::Value, k: usize, key: &str, c: usize) -> f64 {
 
 #[test]
 fn forces_json_and_hdf5_agree_on_1_and_2_ranks() {
+    let scratch = |name: &str| testing::scratch(&format!("cli-forces-{name}"), SCENE);
     let (d1, d2) = (scratch("one"), scratch("two"));
     let (a, b) = (run(1, &d1), run(2, &d2));
     assert_eq!(a["grid"]["cells"], serde_json::json!([128, 128]));
@@ -98,18 +75,7 @@ fn forces_json_and_hdf5_agree_on_1_and_2_ranks() {
         }
         assert_eq!(a["particles"][k]["torque"], b["particles"][k]["torque"]);
     }
-    let h5 = |d: &Path| d.join("out/forces.h5");
-    let diff = Command::new("h5diff")
-        .args(["--exclude-path", "/run"])
-        .arg(h5(&d1))
-        .arg(h5(&d2))
-        .bounded_output()
-        .expect("h5diff not found: install hdf5-tools (scripts/setup.sh)");
-    assert!(
-        diff.status.success(),
-        "HDF5 differs: {}",
-        String::from_utf8_lossy(&diff.stdout)
-    );
+    testing::same_h5(&d1.join("out/forces.h5"), &d2.join("out/forces.h5"));
     assert_eq!(
         std::fs::read(d1.join("out/forces.png")).unwrap(),
         std::fs::read(d2.join("out/forces.png")).unwrap()

@@ -12,40 +12,23 @@
 //! file open, and every later open of that file name on the machine hung; the second test
 //! plants such a semaphore and checks that a run goes through it.
 
-mod cli_common;
-
-use cli_common::{wait_within, HANG};
 use depsim::io::checkpoint::{fingerprint, Checkpoint};
 use std::ffi::CString;
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant, SystemTime};
+use testing::{wait_within, HANG};
 
-/// Two similar circles at 45°, 96² cells, steps of at most 0.025 s: about 2 s of one core;
+/// Two similar circles at 45°, 96² cells (tests/inputs/two_circles.toml), steps of at most 0.025 s: about 2 s of one core;
 /// an output and a checkpoint every 0.05 s. (At 72² and 0.05 s an output took 20 ms on 2
 /// ranks, and kills meant for the middle of the run landed after its end.)
-const SCENE: &str = r#"
-[domain]
-cells = [96, 96]
-[[particles]]
-shape = "circle"
-radius = 9.0
-center = [66.0, 66.0]
-conductivity = 1e-5
-[[particles]]
-shape = "circle"
-radius = 7.0
-center = [82.0, 82.0]
-conductivity = 1e-5
-[time]
-end = 1.0
-max_step = 0.025
-[output]
-directory = "out"
-every = 0.05
-checkpoint_every = 0.05
-png = false
-"#;
+fn scene() -> String {
+    testing::two_circles(&[
+        ("time.end", "1.0"),
+        ("time.max_step", "0.025"),
+        ("output.png", "false"),
+    ])
+}
 
 /// Output times of the run: 0, 0.05, …, 1.
 const OUTPUTS: usize = 21;
@@ -131,7 +114,7 @@ struct Launch(Child);
 impl Drop for Launch {
     fn drop(&mut self) {
         if matches!(self.0.try_wait(), Ok(None)) {
-            cli_common::kill_tree(self.0.id());
+            testing::kill_tree(self.0.id());
             let _ = self.0.wait();
         }
     }
@@ -149,7 +132,7 @@ fn start(ranks: usize, dir: &Path, n: usize) -> Launch {
     // At a lower CPU priority than the test: on a 2-core machine the ranks busy-wait in MPI
     // and would otherwise starve the thread that watches for a write in flight, so that it
     // misses the `.tmp` files of whole stretches of the run.
-    let child = cli_common::depsim_niced(10, ranks, dir, &args)
+    let child = testing::depsim_niced(10, ranks, dir, &args)
         .stdout(Stdio::null())
         .stderr(std::fs::File::create(dir.join(format!("launch_{n}.err"))).unwrap())
         .spawn()
@@ -249,7 +232,7 @@ fn cut_short(out: &Path, t: SystemTime) -> Vec<String> {
 
 /// Steps of the checkpoints in `out`, each read back whole (for this scene).
 fn checkpoints(out: &Path) -> Vec<u64> {
-    let scene = fingerprint(SCENE);
+    let scene = fingerprint(&scene());
     let mut steps: Vec<u64> = names(out)
         .iter()
         .filter(|n| n.starts_with("checkpoint_") && n.ends_with(".bin"))
@@ -264,7 +247,7 @@ fn checkpoints(out: &Path) -> Vec<u64> {
 }
 
 fn scratch(name: &str) -> PathBuf {
-    cli_common::scratch(&format!("cli-kill-{name}"), SCENE)
+    testing::scratch(&format!("cli-kill-{name}"), &scene())
 }
 
 /// Kills a run at each of `moments`, restarts it to the end, and checks it against `reference`.
@@ -357,7 +340,7 @@ fn killed_and_restarted(ranks: usize, moments: &[Moment], reference: &Path) {
     let files = snapshots(&out);
     assert_eq!(files, snapshots(&reference.join("out")), "{ranks} rank(s)");
     for f in &files {
-        cli_common::same_h5(&reference.join("out").join(f), &out.join(f));
+        testing::same_h5(&reference.join("out").join(f), &out.join(f));
     }
     std::fs::remove_dir_all(dir).unwrap();
 }
@@ -365,7 +348,7 @@ fn killed_and_restarted(ranks: usize, moments: &[Moment], reference: &Path) {
 #[test]
 fn sigkill_at_any_moment_loses_nothing_and_the_restart_is_bitwise() {
     let reference = scratch("whole");
-    let o = cli_common::depsim(1, &reference, &["run", "scene.toml"])
+    let o = testing::depsim(1, &reference, &["run", "scene.toml"])
         .output()
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
@@ -407,12 +390,12 @@ impl Drop for TakenSemaphore {
 fn a_kill_inside_a_snapshot_open_leaves_nothing_that_blocks_the_next_run() {
     let _left = TakenSemaphore::plant("/OMPIO_fields_000001.h5.tmp");
     for ranks in [1, 2] {
-        let dir = cli_common::scratch(
+        let dir = testing::scratch(
             &format!("cli-kill-semaphore-{ranks}"),
-            &SCENE.replace("end = 1.0", "end = 0.1"),
+            &testing::two_circles(&[("time.max_step", "0.025"), ("output.png", "false")]),
         );
         let mut child = Launch(
-            cli_common::depsim(ranks, &dir, &["run", "scene.toml"])
+            testing::depsim(ranks, &dir, &["run", "scene.toml"])
                 .stdout(Stdio::null())
                 .stderr(Stdio::null())
                 .spawn()

@@ -4,43 +4,24 @@
 //! small in water), and `auto` switching to Navier–Stokes when the particle Reynolds number
 //! asks for it.
 
-mod cli_common;
+use testing::Bounded;
 
-use cli_common::Bounded;
-
-use cli_common::{depsim, scratch, trajectory_rows};
 use std::path::Path;
+use testing::{depsim, scratch, trajectory_rows};
 
-/// Two similar circles at 45° (as tests/cli_run.rs), fluid model and density set per run.
+/// The test scene (tests/inputs/two_circles.toml), fluid model and density set per run.
 fn scene(model: &str, density: f64, fields: bool) -> String {
-    format!(
-        r#"
-[domain]
-cells = [96, 96]
-[fluid]
-model = "{model}"
-density = {density:?}
-[[particles]]
-shape = "circle"
-radius = 9.0
-center = [66.0, 66.0]
-conductivity = 1e-5
-[[particles]]
-shape = "circle"
-radius = 7.0
-center = [82.0, 82.0]
-conductivity = 1e-5
-[time]
-end = 0.1
-max_step = 0.05
-[output]
-directory = "out"
-every = 0.05
-checkpoint_every = 0.05
-fields = {fields}
-png = false
-"#
-    )
+    let (model, density, fields) = (
+        format!("{model:?}"),
+        format!("{density:?}"),
+        fields.to_string(),
+    );
+    testing::two_circles(&[
+        ("fluid.model", &model),
+        ("fluid.density", &density),
+        ("output.fields", &fields),
+        ("output.png", "false"),
+    ])
 }
 
 /// Runs and returns stderr.
@@ -69,7 +50,7 @@ fn navier_stokes_run_is_rank_independent_and_restarts_bitwise() {
     );
     for k in 0..3 {
         let f = format!("out/fields_{k:06}.h5");
-        cli_common::same_h5(&one.join(&f), &two.join(&f));
+        testing::same_h5(&one.join(&f), &two.join(&f));
     }
     // Drop what came after the t = 0.05 checkpoint and continue on 2 ranks.
     let cut = scratch("ns-cut", &text);
@@ -95,7 +76,7 @@ fn navier_stokes_run_is_rank_independent_and_restarts_bitwise() {
     let log = run(2, &cut, &["--restart", "out"]);
     assert!(log.contains("Navier–Stokes (as in the checkpoint"), "{log}");
     assert_eq!(rows(&cut), rows(&one), "restarted trajectories differ");
-    cli_common::same_h5(
+    testing::same_h5(
         &one.join("out/fields_000002.h5"),
         &cut.join("out/fields_000002.h5"),
     );

@@ -10,9 +10,7 @@
 //! `odls_base_sigkill_timeout` (1 s) and SIGKILL after another second (measured ≈ 2 s). The
 //! survivor, spinning in a collective on shared memory, never learns of the death itself.
 
-mod cli_common;
-
-use cli_common::Bounded;
+use testing::Bounded;
 
 use depsim::io::checkpoint::{fingerprint, Checkpoint};
 use std::path::Path;
@@ -23,37 +21,23 @@ use std::time::{Duration, Instant};
 /// machine).
 const DEADLINE: Duration = Duration::from_secs(30);
 
-/// Two similar circles at 45°, 72² cells, to t = 0.5 s, a checkpoint at every output.
-const SCENE: &str = r#"
-[domain]
-cells = [72, 72]
-[[particles]]
-shape = "circle"
-radius = 9.0
-center = [66.0, 66.0]
-conductivity = 1e-5
-[[particles]]
-shape = "circle"
-radius = 7.0
-center = [82.0, 82.0]
-conductivity = 1e-5
-[time]
-end = 0.5
-max_step = 0.05
-[output]
-directory = "out"
-every = 0.05
-checkpoint_every = 0.05
-fields = false
-png = false
-"#;
+/// Two similar circles at 45° (tests/inputs/two_circles.toml), 72² cells, to t = 0.5 s, a
+/// checkpoint at every output.
+fn scene() -> String {
+    testing::two_circles(&[
+        ("domain.cells", "[72, 72]"),
+        ("time.end", "0.5"),
+        ("output.fields", "false"),
+        ("output.png", "false"),
+    ])
+}
 
 fn traj(dir: &Path) -> String {
     std::fs::read_to_string(dir.join("out/trajectories.csv")).unwrap_or_default()
 }
 
 fn start(dir: &Path, args: &[&str]) -> Child {
-    cli_common::depsim(2, dir, args)
+    testing::depsim(2, dir, args)
         .stdout(Stdio::null())
         .stderr(Stdio::piped())
         .spawn()
@@ -152,9 +136,9 @@ fn signal_rank(dir: &Path, victim: usize, signal: &str, extra: &[&str]) -> (Dura
 /// The newest checkpoint of `dir` restarts (2 ranks) to the `reference` trajectories.
 fn restarts_to(dir: &Path, reference: &str, what: &str) {
     let newest = Checkpoint::newest(&dir.join("out")).expect("a checkpoint before the fault");
-    let ck = Checkpoint::read(&newest, &fingerprint(SCENE)).expect("newest checkpoint whole");
+    let ck = Checkpoint::read(&newest, &fingerprint(&scene())).expect("newest checkpoint whole");
     assert!(ck.header.time > 0.0 && ck.header.time < 0.5);
-    let o = cli_common::output_within(
+    let o = testing::output_within(
         start(dir, &["run", "scene.toml", "--restart", "out"]),
         "the restart",
     );
@@ -172,14 +156,14 @@ fn restarts_to(dir: &Path, reference: &str, what: &str) {
 
 #[test]
 fn a_dead_rank_ends_the_job_and_the_checkpoint_restarts() {
-    let whole = cli_common::scratch("rank-death-whole", SCENE);
-    let o = cli_common::depsim(1, &whole, &["run", "scene.toml"])
+    let whole = testing::scratch("rank-death-whole", &scene());
+    let o = testing::depsim(1, &whole, &["run", "scene.toml"])
         .bounded_output()
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let reference = traj(&whole);
     for victim in [0, 1] {
-        let dir = cli_common::scratch(&format!("rank-death-{victim}"), SCENE);
+        let dir = testing::scratch(&format!("rank-death-{victim}"), &scene());
         let (ended, err) = signal_rank(&dir, victim, "KILL", &[]);
         eprintln!("rank {victim} killed: the job ended {ended:.2?} later");
         assert!(
@@ -191,7 +175,7 @@ fn a_dead_rank_ends_the_job_and_the_checkpoint_restarts() {
     }
     // A rank that hangs without dying (SIGSTOP): mpirun never notices, rank 0 waits in its
     // next collective; its watchdog ends it after 10 s and mpirun then ends the job.
-    let dir = cli_common::scratch("rank-death-stop", SCENE);
+    let dir = testing::scratch("rank-death-stop", &scene());
     let (ended, err) = signal_rank(&dir, 1, "STOP", &["--watchdog", "10"]);
     eprintln!("rank 1 stopped: the job ended {ended:.2?} later");
     assert!(ended >= Duration::from_secs(10), "ended after {ended:?}");

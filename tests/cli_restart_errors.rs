@@ -2,37 +2,18 @@
 //! scene, is refused with a message naming the problem, and nothing in the run directory is
 //! changed.
 
-mod cli_common;
-
-use cli_common::Bounded;
+use testing::Bounded;
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-const SCENE: &str = r#"
-[domain]
-cells = [96, 96]
-[[particles]]
-shape = "circle"
-radius = 9.0
-center = [66.0, 66.0]
-conductivity = 1e-5
-[[particles]]
-shape = "circle"
-radius = 7.0
-center = [82.0, 82.0]
-conductivity = 1e-5
-[time]
-end = 0.1
-max_step = 0.05
-[output]
-directory = "out"
-every = 0.05
-checkpoint_every = 0.05
-"#;
+/// The test scene (tests/inputs/two_circles.toml).
+fn scene() -> String {
+    testing::TWO_CIRCLES.to_string()
+}
 
 fn depsim(dir: &Path, args: &[&str]) -> (Option<i32>, String) {
-    let out = cli_common::depsim(1, dir, args).bounded_output().unwrap();
+    let out = testing::depsim(1, dir, args).bounded_output().unwrap();
     (
         out.status.code(),
         String::from_utf8_lossy(&out.stderr).into_owned(),
@@ -67,7 +48,7 @@ fn refused(dir: &Path, scene: &str, needle: &str) {
 
 #[test]
 fn bad_checkpoints_are_refused_and_nothing_is_touched() {
-    let dir = cli_common::scratch("restart-errors", SCENE);
+    let dir = testing::scratch("restart-errors", &scene());
     let (code, err) = depsim(&dir, &["run", "scene.toml"]);
     assert_eq!(code, Some(0), "{err}");
     let out = dir.join("out");
@@ -87,7 +68,7 @@ fn bad_checkpoints_are_refused_and_nothing_is_touched() {
     // Another scene (the end time changed): refused, nothing written.
     std::fs::write(
         dir.join("other.toml"),
-        SCENE.replace("end = 0.1", "end = 0.2"),
+        testing::two_circles(&[("time.end", "0.2")]),
     )
     .unwrap();
     refused(&dir, "other.toml", "written for a different scene");

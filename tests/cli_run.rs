@@ -2,41 +2,22 @@
 //! from 1 and 2 ranks, and a run restarted from a checkpoint (on another rank count)
 //! repeating the uninterrupted one byte for byte, its plots included.
 
-mod cli_common;
-
-use cli_common::Bounded;
+use testing::Bounded;
 
 use std::path::{Path, PathBuf};
 
-/// Two similar circles at 45°: they start turning clockwise toward the field.
-const SCENE: &str = r#"
-[domain]
-cells = [96, 96]
-[[particles]]
-shape = "circle"
-radius = 9.0
-center = [66.0, 66.0]
-conductivity = 1e-5
-[[particles]]
-shape = "circle"
-radius = 7.0
-center = [82.0, 82.0]
-conductivity = 1e-5
-[time]
-end = 0.1
-max_step = 0.05
-[output]
-directory = "out"
-every = 0.05
-checkpoint_every = 0.05
-"#;
+/// Two similar circles at 45° (tests/inputs/two_circles.toml): they start turning clockwise
+/// toward the field.
+fn scene() -> String {
+    testing::TWO_CIRCLES.to_string()
+}
 
 fn scratch(name: &str) -> PathBuf {
-    cli_common::scratch(&format!("cli-run-{name}"), SCENE)
+    testing::scratch(&format!("cli-run-{name}"), &scene())
 }
 
 fn depsim(ranks: usize, dir: &Path, extra: &[&str]) {
-    let out = cli_common::depsim(ranks, dir, &["run", "scene.toml"])
+    let out = testing::depsim(ranks, dir, &["run", "scene.toml"])
         .args(extra)
         .bounded_output()
         .expect("mpirun not found: install OpenMPI (scripts/setup.sh)");
@@ -81,7 +62,7 @@ fn coupled_run_is_rank_independent_and_restarts_bitwise() {
     assert_eq!(r, rows(&two), "trajectories differ between 1 and 2 ranks");
     for k in 0..3 {
         let f = format!("out/fields_{k:06}.h5");
-        cli_common::same_h5(&one.join(&f), &two.join(&f));
+        testing::same_h5(&one.join(&f), &two.join(&f));
     }
     // Kill after the t = 0.05 checkpoint: drop what came later, restart on 2 ranks.
     let cut = scratch("cut");
@@ -110,7 +91,7 @@ fn coupled_run_is_rank_independent_and_restarts_bitwise() {
     }
     depsim(2, &cut, &["--restart", "out"]);
     assert_eq!(rows(&cut), r, "restarted trajectories differ");
-    cli_common::same_h5(
+    testing::same_h5(
         &one.join("out/fields_000002.h5"),
         &cut.join("out/fields_000002.h5"),
     );

@@ -4,45 +4,29 @@
 //! `mpirun` with the signal sent to one rank only (as a batch system's signal may reach the
 //! ranks at different times): the ranks agree to stop at the same step.
 
-mod cli_common;
-
-use cli_common::Bounded;
+use testing::Bounded;
 
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
-/// Two similar circles at 45°, 96² cells: ~20 steps, a few seconds.
-const SCENE: &str = r#"
-[domain]
-cells = [96, 96]
-[[particles]]
-shape = "circle"
-radius = 9.0
-center = [66.0, 66.0]
-conductivity = 1e-5
-[[particles]]
-shape = "circle"
-radius = 7.0
-center = [82.0, 82.0]
-conductivity = 1e-5
-[time]
-end = 1.0
-max_step = 0.05
-[output]
-directory = "out"
-every = 0.05
-checkpoint_every = 0.5
-fields = false
-png = false
-"#;
+/// Two similar circles at 45°, 96² cells (tests/inputs/two_circles.toml) to t = 1 s: ~20 steps,
+/// a few seconds.
+fn scene() -> String {
+    testing::two_circles(&[
+        ("time.end", "1.0"),
+        ("output.checkpoint_every", "0.5"),
+        ("output.fields", "false"),
+        ("output.png", "false"),
+    ])
+}
 
 fn scratch(name: &str) -> PathBuf {
-    cli_common::scratch(&format!("cli-signal-{name}"), SCENE)
+    testing::scratch(&format!("cli-signal-{name}"), &scene())
 }
 
 fn start(ranks: usize, dir: &Path, extra: &[&str]) -> Child {
-    cli_common::depsim(ranks, dir, &["run", "scene.toml"])
+    testing::depsim(ranks, dir, &["run", "scene.toml"])
         .args(extra)
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())
@@ -51,7 +35,7 @@ fn start(ranks: usize, dir: &Path, extra: &[&str]) -> Child {
 }
 
 fn finish(child: Child) -> (Option<i32>, String) {
-    let out = cli_common::output_within(child, "an interrupted run");
+    let out = testing::output_within(child, "an interrupted run");
     (
         out.status.code(),
         String::from_utf8_lossy(&out.stderr).into_owned(),

@@ -11,12 +11,7 @@
 //! sub-cell noise of the velocities (docs/dynamics.md) would show as a ratio falling away from
 //! 4 as dt shrinks. Cost: 4 runs, 124 coupled evaluations, 4 s.
 
-mod cli_common;
-use cli_common::Bounded;
-
-use std::process::Command;
-
-const BIN: &str = env!("CARGO_BIN_EXE_depsim");
+use testing::Bounded;
 
 fn scene(dt: f64) -> String {
     format!(
@@ -55,13 +50,8 @@ png = false
 
 /// Final centres (µm) of both particles, and the number of steps taken.
 fn final_centres(dt: f64) -> (Vec<[f64; 2]>, String) {
-    let dir = std::env::temp_dir().join(format!("depsim-convergence-{dt}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    std::fs::write(dir.join("scene.toml"), scene(dt)).unwrap();
-    let out = Command::new(BIN)
-        .args(["run", "scene.toml"])
-        .current_dir(&dir)
+    let dir = testing::scratch(&format!("convergence-{dt}"), &scene(dt));
+    let out = testing::depsim(1, &dir, &["run", "scene.toml"])
         .bounded_output()
         .unwrap();
     let log = String::from_utf8_lossy(&out.stderr).to_string();

@@ -20,14 +20,11 @@
 //! than one cell, final speed below 2% of the pair's. Cost (release, 1 rank): 5 + 1 velocity
 //! evaluations and a 2 s run of about 80 evaluations, about 5 s in all.
 
-mod cli_common;
-use cli_common::Bounded;
+use testing::Bounded;
 
 use std::path::{Path, PathBuf};
-use std::process::Command;
 use std::sync::Mutex;
 
-const BIN: &str = env!("CARGO_BIN_EXE_depsim");
 /// The tests take turns: one solver process at a time.
 static ONE_AT_A_TIME: Mutex<()> = Mutex::new(());
 const H: f64 = 75.0 / 64.0;
@@ -72,23 +69,17 @@ fn at(fx: f64, fy: f64) -> [f64; 2] {
 }
 
 fn scratch(name: &str, text: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("depsim-lone-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    std::fs::write(dir.join("scene.toml"), text).unwrap();
-    dir
+    testing::scratch(&format!("lone-{name}"), text)
 }
 
 fn depsim(dir: &Path, args: &[&str]) -> Vec<u8> {
-    let out = Command::new(BIN)
-        .args(args)
+    let out = testing::depsim(1, dir, args)
         .arg("scene.toml")
         .args(if args[0] == "velocities" {
             &["--json"][..]
         } else {
             &[]
         })
-        .current_dir(dir)
         .bounded_output()
         .unwrap();
     assert!(

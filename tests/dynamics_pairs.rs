@@ -14,14 +14,11 @@
 //! step) and `max_step` limit the steps. The runs share a lock so that they never compete for
 //! the cores.
 
-mod cli_common;
-use cli_common::Bounded;
+use testing::Bounded;
 
-use std::path::{Path, PathBuf};
-use std::process::Command;
+use std::path::Path;
 use std::sync::Mutex;
 
-const BIN: &str = env!("CARGO_BIN_EXE_depsim");
 static ONE_AT_A_TIME: Mutex<()> = Mutex::new(());
 
 /// Circle r = 6 µm: the second particle, and the first unless an ellipse is asked for.
@@ -66,14 +63,8 @@ png = false
 /// particle 0 to 1) at each output time.
 fn pair_angles(name: &str, first: &str, sigma: [f64; 2]) -> Vec<(f64, f64)> {
     let _lock = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
-    let dir: PathBuf =
-        std::env::temp_dir().join(format!("depsim-pairs-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    std::fs::write(dir.join("scene.toml"), scene(first, sigma)).unwrap();
-    let out = Command::new(BIN)
-        .args(["run", "scene.toml"])
-        .current_dir(&dir)
+    let dir = testing::scratch(&format!("pairs-{name}"), &scene(first, sigma));
+    let out = testing::depsim(1, &dir, &["run", "scene.toml"])
         .bounded_output()
         .unwrap();
     assert!(

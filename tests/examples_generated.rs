@@ -5,8 +5,7 @@
 //! scales to the 1024-particle scene of `scripts/jobscript_1024.sh`; `examples/reproduction_table.rs` reports hand-made trajectories as worked out
 //! by hand (angles, rotation sense, time to within 5°, runs not at the scene's grid marked).
 
-mod cli_common;
-use cli_common::Bounded;
+use testing::Bounded;
 
 use depsim::dynamics::stepper::{BodyState, Evaluation};
 use depsim::io::trajectory;
@@ -15,24 +14,6 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 const ROOT: &str = env!("CARGO_MANIFEST_DIR");
-
-fn example(name: &str) -> PathBuf {
-    // target/<profile>/deps/<test> → target/<profile>/examples/<name>
-    let exe = std::env::current_exe().unwrap();
-    let p = exe
-        .parent()
-        .unwrap()
-        .parent()
-        .unwrap()
-        .join("examples")
-        .join(name);
-    assert!(
-        p.exists(),
-        "{} not built (cargo test builds examples)",
-        p.display()
-    );
-    p
-}
 
 fn scratch(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("depsim-examples-{name}-{}", std::process::id()));
@@ -55,7 +36,7 @@ fn ok(cmd: &mut Command) -> String {
 fn random_suspension_is_regenerated_exactly_and_keeps_its_gaps() {
     let dir = scratch("suspension");
     let out = dir.join("s.toml");
-    ok(Command::new(example("random_suspension"))
+    ok(Command::new(testing::example("random_suspension"))
         .arg(&out)
         .args(["1", "30"])
         .current_dir(ROOT));
@@ -151,7 +132,7 @@ fn check_chain_scene(scene: &Scene, count: usize, cells: usize) {
 fn chain_suspension_is_regenerated_exactly_and_scales_to_1024() {
     let dir = scratch("chains");
     let out = dir.join("c.toml");
-    ok(Command::new(example("chain_suspension"))
+    ok(Command::new(testing::example("chain_suspension"))
         .arg(&out)
         .args(["1", "256", "3"])
         .current_dir(ROOT));
@@ -163,7 +144,7 @@ fn chain_suspension_is_regenerated_exactly_and_scales_to_1024() {
     );
     check_chain_scene(&Scene::load(&shipped, &Limits::serial()).unwrap(), 256, 384);
     let big = dir.join("c1024.toml");
-    ok(Command::new(example("chain_suspension"))
+    ok(Command::new(testing::example("chain_suspension"))
         .arg(&big)
         .args(["1", "1024", "3"])
         .current_dir(ROOT));
@@ -221,7 +202,7 @@ fn reproduction_table_reports_hand_made_runs() {
         std::fs::write(d.join("trajectories.csv"), pair_rows(&angles)).unwrap();
     }
     let doc = dir.join("reproduction.md");
-    ok(Command::new(example("reproduction_table"))
+    ok(Command::new(testing::example("reproduction_table"))
         .arg(&runs)
         .arg(&doc)
         .arg(dir.join("pictures"))

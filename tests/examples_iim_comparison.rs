@@ -3,34 +3,14 @@
 //! and at σ_p/σ_f = 1e3 the LeVeque–Li stencils include rows that break the M-matrix sign
 //! pattern while the maximum-principle-preserving ones do not.
 
-mod cli_common;
-use cli_common::Bounded;
+use testing::Bounded;
 
 use std::collections::HashMap;
-use std::path::PathBuf;
 use std::process::Command;
-
-fn example(name: &str) -> PathBuf {
-    // target/<profile>/deps/<test> → target/<profile>/examples/<name>
-    let exe = std::env::current_exe().unwrap();
-    let p = exe
-        .parent()
-        .unwrap()
-        .parent()
-        .unwrap()
-        .join("examples")
-        .join(name);
-    assert!(
-        p.exists(),
-        "{} not built (cargo test builds examples)",
-        p.display()
-    );
-    p
-}
 
 /// Rows per method: `(cells, phi_max, wrong-sign rows or 0)`.
 fn run(ratio: &str) -> HashMap<String, Vec<(usize, f64, usize)>> {
-    let out = Command::new(example("iim_comparison"))
+    let out = Command::new(testing::example("iim_comparison"))
         .args([ratio, "--cells", "32,64"])
         .bounded_output()
         .unwrap();

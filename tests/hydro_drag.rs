@@ -9,7 +9,7 @@
 use decomposition::{Comm, Environment};
 use depsim::grid::{Grid, SlabGrid};
 use depsim::physics::hydrodynamics::{HydroOptions, HydroSolver};
-use depsim::physics::{FluidModel, FluidParams, NetFlux, Particle};
+use depsim::physics::{FluidParams, NetFlux, Particle};
 use std::f64::consts::PI;
 
 const MU: f64 = 1e-3;
@@ -27,14 +27,7 @@ fn faxen(k: f64) -> f64 {
 fn coefficients(comm: &Comm, ny: usize, k: f64) -> (f64, f64) {
     let grid = Grid::new(1.5 * HEIGHT, HEIGHT, 3 * ny / 2, ny);
     let slab = SlabGrid::new(grid, comm, 2).unwrap();
-    let fluid = FluidParams {
-        conductivity: 1e-4,
-        relative_permittivity: 80.0,
-        viscosity: MU,
-        density: 1000.0,
-        model: FluidModel::Stokes,
-        net_flux: NetFlux::Zero,
-    };
+    let fluid = FluidParams::new(1e-4, 80.0, MU, 1000.0).with_net_flux(NetFlux::Zero);
     let a = k * HEIGHT / 2.0;
     let p = Particle::circle(a, [0.75 * HEIGHT, HEIGHT / 2.0], 1e-5);
     let mut solver = HydroSolver::new(&slab, &fluid, HydroOptions::default()).unwrap();

@@ -14,7 +14,7 @@ use depsim::geometry::{Circle, Pose};
 use depsim::grid::{Grid, SlabGrid};
 use depsim::physics::hydrodynamics::inertial::InertialFlow;
 use depsim::physics::hydrodynamics::{HydroOptions, HydroSolver};
-use depsim::physics::{FluidModel, FluidParams, NetFlux, Particle};
+use depsim::physics::{FluidModel, FluidParams, Particle};
 use std::sync::Arc;
 
 const MU: f64 = 1e-3;
@@ -34,14 +34,7 @@ fn setup(comm: &Comm) -> (SlabGrid, FluidParams, Particle) {
     let h = RADIUS / A_CELLS as f64;
     let grid = Grid::new(n as f64 * h, n as f64 * h, n, n);
     let slab = SlabGrid::new(grid, comm, 2).unwrap();
-    let fluid = FluidParams {
-        conductivity: 1e-4,
-        relative_permittivity: 80.0,
-        viscosity: MU,
-        density: RHO,
-        model: FluidModel::NavierStokes,
-        net_flux: NetFlux::Free,
-    };
+    let fluid = FluidParams::new(1e-4, 80.0, MU, RHO).with_model(FluidModel::NavierStokes);
     // Off the grid's symmetry lines on purpose.
     let p = Particle::new(
         Arc::new(Circle::new(RADIUS)),

@@ -6,7 +6,7 @@ use decomposition::Environment;
 use depsim::geometry::{Ellipse, Pose};
 use depsim::grid::{Grid, SlabGrid};
 use depsim::physics::hydrodynamics::{HydroError, HydroOptions, HydroSolver};
-use depsim::physics::{FluidModel, FluidParams, NetFlux, Particle};
+use depsim::physics::{FluidParams, Particle};
 use nalgebra::{DMatrix, SymmetricEigen};
 use std::sync::Arc;
 
@@ -16,14 +16,7 @@ fn two_particle_mobility_is_symmetric_positive_definite_and_rigid() {
     let comm = env.comm();
     let grid = Grid::new(128e-6, 64e-6, 128, 64);
     let slab = SlabGrid::new(grid, comm, 2).unwrap();
-    let fluid = FluidParams {
-        conductivity: 1e-4,
-        relative_permittivity: 80.0,
-        viscosity: 1e-3,
-        density: 1000.0,
-        model: FluidModel::Stokes,
-        net_flux: NetFlux::Free,
-    };
+    let fluid = FluidParams::water();
     let particles = vec![
         Particle::circle(8e-6, [50e-6, 30e-6], 1e-5),
         Particle::new(

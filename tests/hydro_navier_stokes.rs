@@ -16,14 +16,7 @@ const H: f64 = 1e-4;
 const U0: f64 = 1e-3;
 
 fn fluid() -> FluidParams {
-    FluidParams {
-        conductivity: 1e-4,
-        relative_permittivity: 80.0,
-        viscosity: 1e-3,
-        density: 1000.0,
-        model: FluidModel::NavierStokes,
-        net_flux: NetFlux::Free,
-    }
+    FluidParams::water().with_model(FluidModel::NavierStokes)
 }
 
 /// Max error of u at t = 0.05 H²/ν after `steps` equal steps on `ny` cells across, against

@@ -1,29 +1,10 @@
 //! 1 vs 2 vs 3 ranks: the rigid-body velocities, the u, v, p fields and a short Navier–Stokes run of
 //! `examples/hydro_ranks.rs` are bitwise identical.
 
-mod cli_common;
-use cli_common::Bounded;
-
-use std::path::PathBuf;
-use std::process::Command;
-
-fn example(name: &str) -> PathBuf {
-    // target/release/deps/hydro_ranks-HASH → target/release/examples/NAME
-    let exe = std::env::current_exe().unwrap();
-    exe.parent()
-        .unwrap()
-        .parent()
-        .unwrap()
-        .join("examples")
-        .join(name)
-}
+use testing::Bounded;
 
 fn run(ranks: usize) -> String {
-    let out = Command::new("mpirun")
-        .args(["--oversubscribe", "-n", &ranks.to_string()])
-        .arg(example("hydro_ranks"))
-        .env("OMPI_ALLOW_RUN_AS_ROOT", "1")
-        .env("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1")
+    let out = testing::mpirun(ranks, &testing::example("hydro_ranks"))
         .bounded_output()
         .expect("mpirun runs");
     assert!(

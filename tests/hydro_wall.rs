@@ -8,16 +8,13 @@
 //! free net flux (zero anyway by the mirror symmetry about the vertical through the centre).
 //! The 1 vs 2 rank comparison runs `examples/hydro_wall.rs` under mpirun.
 
-mod cli_common;
-use cli_common::Bounded;
+use testing::Bounded;
 
 use decomposition::{Comm, Environment};
 use depsim::grid::{Grid, SlabGrid};
 use depsim::physics::hydrodynamics::{HydroOptions, HydroSolver};
-use depsim::physics::{FluidModel, FluidParams, NetFlux, Particle};
+use depsim::physics::{FluidParams, Particle};
 use std::f64::consts::PI;
-use std::path::PathBuf;
-use std::process::Command;
 
 const MU: f64 = 1e-3;
 const RADIUS: f64 = 10e-6;
@@ -34,14 +31,7 @@ fn solve(comm: &Comm, a_cells: usize, d_over_a: f64, box_radii: usize) -> (f64, 
     let h = RADIUS / a_cells as f64;
     let grid = Grid::new(n as f64 * h, n as f64 * h, n, n);
     let slab = SlabGrid::new(grid, comm, 2).unwrap();
-    let fluid = FluidParams {
-        conductivity: 1e-4,
-        relative_permittivity: 80.0,
-        viscosity: MU,
-        density: 1000.0,
-        model: FluidModel::Stokes,
-        net_flux: NetFlux::Free,
-    };
+    let fluid = FluidParams::new(1e-4, 80.0, MU, 1000.0);
     let p = Particle::circle(RADIUS, [0.5 * n as f64 * h, d_over_a * RADIUS], 1e-5);
     let mut solver = HydroSolver::new(&slab, &fluid, HydroOptions::default()).unwrap();
     let f = -1e-9;
@@ -129,33 +119,11 @@ fn cylinder_moving_normal_to_a_wall_matches_jeffrey_onishi_and_converges() {
     );
 }
 
-fn example(name: &str) -> PathBuf {
-    // target/release/deps/hydro_wall-HASH → target/release/examples/NAME
-    let exe = std::env::current_exe().unwrap();
-    let p = exe
-        .parent()
-        .unwrap()
-        .parent()
-        .unwrap()
-        .join("examples")
-        .join(name);
-    assert!(
-        p.exists(),
-        "{} not built (`cargo test` builds it; with `--test hydro_wall` alone run `cargo build --release --example {name}` first)",
-        p.display()
-    );
-    p
-}
-
 /// The normal velocity printed by `hydro_wall 8 2` on `ranks` ranks (the cylinder straddles
 /// the slab boundary at x = W/2 on 2 ranks).
 fn velocity_on(ranks: usize) -> String {
-    let out = Command::new("mpirun")
-        .args(["--oversubscribe", "-n", &ranks.to_string()])
-        .arg(example("hydro_wall"))
+    let out = testing::mpirun(ranks, &testing::example("hydro_wall"))
         .args(["8", "2"])
-        .env("OMPI_ALLOW_RUN_AS_ROOT", "1")
-        .env("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1")
         .bounded_output()
         .expect("mpirun runs");
     assert!(

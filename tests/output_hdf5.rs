@@ -5,8 +5,7 @@
 //! `cargo test --release` builds the examples first; when selecting this test alone, build
 //! them first: `cargo build --release --examples && cargo test --release --test output_hdf5`.
 
-mod cli_common;
-use cli_common::Bounded;
+use testing::Bounded;
 
 use hdf5::types::VarLenUnicode;
 use std::f64::consts::PI;
@@ -17,37 +16,16 @@ use std::process::Command;
 const NX: usize = 47;
 const NY: usize = 31;
 
-/// The example binary, built by `cargo test` next to this test's own directory.
-fn example() -> PathBuf {
-    let exe = std::env::current_exe().expect("test executable path");
-    let profile_dir = exe
-        .parent()
-        .and_then(Path::parent)
-        .expect("test executable lives in target/PROFILE/deps");
-    let path = profile_dir.join("examples").join("write_field");
-    assert!(
-        path.exists(),
-        "{} is missing: run `cargo test --release` (it builds the examples) or \
-         `cargo build --release --examples` first",
-        path.display()
-    );
-    path
-}
-
 /// Runs the example on `p` ranks; `transfer`: the DEPSIM_HDF5_TRANSFER value, `None` unset.
 fn run_ranks(p: usize, dir: &Path, transfer: Option<&str>) {
-    let mut cmd = Command::new("mpirun");
-    cmd.args(["--oversubscribe", "-n", &p.to_string()])
-        .arg(example())
-        .arg(dir)
+    let mut cmd = testing::mpirun(p, &testing::example("write_field"));
+    cmd.arg(dir)
         .args(["--cells", &NX.to_string(), &NY.to_string(), "--png"]);
     match transfer {
         Some(t) => cmd.env("DEPSIM_HDF5_TRANSFER", t),
         None => cmd.env_remove("DEPSIM_HDF5_TRANSFER"),
     };
     let status = cmd
-        .env("OMPI_ALLOW_RUN_AS_ROOT", "1")
-        .env("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1")
         .bounded_status()
         .unwrap_or_else(|e| panic!("cannot start mpirun (install OpenMPI): {e}"));
     assert!(

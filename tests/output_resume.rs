@@ -1,8 +1,7 @@
 //! A series resumed after a restart rebuilds its index from the files and, continued with the
 //! same data, ends up as the uninterrupted run: same `fields.xmf`, same files (`h5diff`).
 
-mod cli_common;
-use cli_common::Bounded;
+use testing::Bounded;
 
 use decomposition::{Environment, Field, Stagger};
 use depsim::grid::{Grid, SlabGrid};

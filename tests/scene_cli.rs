@@ -2,20 +2,13 @@
 //! benchmark name or grid exits 2) and writes nothing; under
 //! `mpirun` only rank 0 speaks.
 
-mod cli_common;
-use cli_common::Bounded;
+use testing::Bounded;
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-
-const BIN: &str = env!("CARGO_BIN_EXE_depsim");
+use std::process::Output;
 
 fn depsim(args: &[&str], dir: &Path) -> Output {
-    Command::new(BIN)
-        .args(args)
-        .current_dir(dir)
-        .bounded_output()
-        .unwrap()
+    testing::depsim(1, dir, args).bounded_output().unwrap()
 }
 
 fn text(b: &[u8]) -> String {
@@ -191,12 +184,7 @@ fn only_rank_0_speaks_under_mpirun() {
     let dir = scratch("mpi");
     std::fs::write(dir.join("bad.toml"), BAD).unwrap();
     let mpirun = |args: &[&str]| {
-        Command::new("mpirun")
-            .args(["--oversubscribe", "-n", "3", BIN])
-            .args(args)
-            .env("OMPI_ALLOW_RUN_AS_ROOT", "1")
-            .env("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1")
-            .current_dir(&dir)
+        testing::depsim(3, &dir, args)
             .bounded_output()
             .expect("mpirun")
     };

@@ -10,9 +10,7 @@
 //! along the field: forces against the multipole solution; `depsim velocities` on such a
 //! chain: converged, finite, the repulsion pushing the chain apart symmetrically.
 
-mod cli_common;
-
-use cli_common::Bounded;
+use testing::Bounded;
 mod electric_common;
 
 use decomposition::{Comm, Environment};
@@ -302,7 +300,7 @@ png = false
 /// Surface gap of the pair at each output time, in cells.
 fn gaps(dir: &std::path::Path) -> Vec<f64> {
     let h = 150e-6 / 96.0;
-    cli_common::trajectory_rows(dir)
+    testing::trajectory_rows(dir)
         .chunks(2)
         .map(|r| {
             assert!(r.iter().flatten().all(|v| v.is_finite()), "{r:?}");
@@ -315,11 +313,11 @@ fn gaps(dir: &std::path::Path) -> Vec<f64> {
 fn strongly_attracting_pair_at_the_least_gap() {
     // Repulsion strong enough (F0 = 1e-4 N/m: 2.4e-5 N/m at 2.05 cells against a DEP
     // attraction of 1.5e-5): the pair is pushed out to where the two balance and stays there.
-    let dir = cli_common::scratch(
+    let dir = testing::scratch(
         "stress-contact-held",
         &attracting_pair("[repulsion]\nstrength = 1e-4"),
     );
-    let o = cli_common::depsim(1, &dir, &["run", "scene.toml"])
+    let o = testing::depsim(1, &dir, &["run", "scene.toml"])
         .bounded_output()
         .unwrap();
     let err = String::from_utf8_lossy(&o.stderr);
@@ -335,8 +333,8 @@ fn strongly_attracting_pair_at_the_least_gap() {
     // The default repulsion (1e-5 N/m: 2.4e-6 at 2.05 cells) loses to that attraction: the
     // pair closes to the 2 cells the electric solver resolves, and the run stops there with
     // the reason, not with a blow-up.
-    let dir = cli_common::scratch("stress-contact-default", &attracting_pair(""));
-    let o = cli_common::depsim(1, &dir, &["run", "scene.toml"])
+    let dir = testing::scratch("stress-contact-default", &attracting_pair(""));
+    let o = testing::depsim(1, &dir, &["run", "scene.toml"])
         .bounded_output()
         .unwrap();
     let err = String::from_utf8_lossy(&o.stderr);
@@ -365,8 +363,8 @@ fn chain_in_near_contact_velocities() {
             75.3 + (i as f64 - 1.5) * d
         ));
     }
-    let dir = cli_common::scratch("stress-contact-chain", &text);
-    let o = cli_common::depsim(1, &dir, &["velocities", "scene.toml", "--json"])
+    let dir = testing::scratch("stress-contact-chain", &text);
+    let o = testing::depsim(1, &dir, &["velocities", "scene.toml", "--json"])
         .bounded_output()
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));

@@ -12,9 +12,7 @@
 //!
 //! `PROPTEST_CASES` overrides the case counts (16 valid, 32 invalid by default).
 
-mod cli_common;
-
-use cli_common::Bounded;
+use testing::Bounded;
 
 use proptest::prelude::*;
 use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
@@ -153,7 +151,7 @@ fn runner(config: Config) -> TestRunner {
 }
 
 fn trajectories_finite(dir: &Path) -> Result<usize, TestCaseError> {
-    let rows = cli_common::trajectory_rows(dir);
+    let rows = testing::trajectory_rows(dir);
     for r in &rows {
         prop_assert!(r.iter().all(|v| v.is_finite()), "non-finite row {r:?}");
     }
@@ -178,8 +176,8 @@ fn random_valid_scenes_run_to_the_end() {
             let text = scene(d.cells, &ps, TIME);
             n.set(n.get() + 1);
             let n = n.get();
-            let dir = cli_common::scratch(&format!("random-valid-{n}"), &text);
-            let o = cli_common::depsim(1, &dir, &["run", "scene.toml"])
+            let dir = testing::scratch(&format!("random-valid-{n}"), &text);
+            let o = testing::depsim(1, &dir, &["run", "scene.toml"])
                 .bounded_output()
                 .unwrap();
             let err = String::from_utf8_lossy(&o.stderr).into_owned();
@@ -352,8 +350,8 @@ fn random_invalid_scenes_are_refused_by_name() {
             let (text, key) = broken(&d, &ps, how);
             n.set(n.get() + 1);
             let n = n.get();
-            let dir = cli_common::scratch(&format!("random-invalid-{n}"), &text);
-            let o = cli_common::depsim(1, &dir, &["check", "scene.toml"])
+            let dir = testing::scratch(&format!("random-invalid-{n}"), &text);
+            let o = testing::depsim(1, &dir, &["check", "scene.toml"])
                 .bounded_output()
                 .unwrap();
             let err = String::from_utf8_lossy(&o.stderr).into_owned();

@@ -2,44 +2,26 @@
 //! displacement and 90° of rotation per step, a tolerance of a third of a cell) make the
 //! stepper reject and recover rather than blow up, and it lands where the default limits do.
 
-mod cli_common;
-
-use cli_common::Bounded;
+use testing::Bounded;
 
 use std::path::{Path, PathBuf};
 
 /// Two similar circles at 45°, 96² cells (h = 1.5625 µm); outputs only at 1.5 and 3 s.
-fn scene(time: &str) -> String {
-    format!(
-        r#"
-[domain]
-cells = [96, 96]
-[[particles]]
-shape = "circle"
-radius = 9.0
-center = [66.0, 66.0]
-conductivity = 1e-5
-[[particles]]
-shape = "circle"
-radius = 7.0
-center = [82.0, 82.0]
-conductivity = 1e-5
-[time]
-end = 3.0
-{time}
-[output]
-directory = "out"
-every = 1.5
-checkpoint_every = 1.5
-fields = false
-png = false
-"#
-    )
+fn scene(time: &[(&str, &str)]) -> String {
+    let mut keys = vec![
+        ("time.end", "3.0"),
+        ("output.every", "1.5"),
+        ("output.checkpoint_every", "1.5"),
+        ("output.fields", "false"),
+        ("output.png", "false"),
+    ];
+    keys.extend_from_slice(time);
+    testing::two_circles(&keys)
 }
 
-fn run(name: &str, time: &str) -> (PathBuf, String) {
-    let dir = cli_common::scratch(&format!("stress-steps-{name}"), &scene(time));
-    let out = cli_common::depsim(1, &dir, &["run", "scene.toml"])
+fn run(name: &str, time: &[(&str, &str)]) -> (PathBuf, String) {
+    let dir = testing::scratch(&format!("stress-steps-{name}"), &scene(time));
+    let out = testing::depsim(1, &dir, &["run", "scene.toml"])
         .bounded_output()
         .unwrap();
     let err = String::from_utf8_lossy(&out.stderr).into_owned();
@@ -49,7 +31,7 @@ fn run(name: &str, time: &str) -> (PathBuf, String) {
 
 /// Final (x, y) per particle, m.
 fn final_positions(dir: &Path) -> Vec<[f64; 2]> {
-    let rows = cli_common::trajectory_rows(dir);
+    let rows = testing::trajectory_rows(dir);
     let last = rows.last().unwrap()[0];
     rows.iter()
         .filter(|r| r[0] == last)
@@ -70,13 +52,17 @@ fn rejected(summary: &str) -> usize {
 #[test]
 fn far_too_large_steps_are_rejected_and_the_run_recovers() {
     let tolerance_um = 0.5;
+    let tolerance = tolerance_um.to_string();
     let (wild, wild_log) = run(
         "wild",
-        &format!(
-            "max_step = 5.0\nmax_displacement = 40.0\nmax_rotation = 90.0\ntolerance = {tolerance_um}"
-        ),
+        &[
+            ("time.max_step", "5.0"),
+            ("time.max_displacement", "40.0"),
+            ("time.max_rotation", "90.0"),
+            ("time.tolerance", &tolerance),
+        ],
     );
-    let (tame, _) = run("tame", "max_step = 0.05");
+    let (tame, _) = run("tame", &[("time.max_step", "0.05")]);
     assert!(rejected(&wild_log) >= 1, "no step was rejected: {wild_log}");
     let (a, b) = (final_positions(&wild), final_positions(&tame));
     let diff = a

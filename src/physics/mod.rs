@@ -9,4 +9,7 @@ mod properties;
 pub mod repulsion;
 
 pub use particle::Particle;
-pub use properties::{ElectricParams, FluidModel, FluidParams, NetFlux, EPSILON_0};
+pub use properties::{
+    check_conductivity, ConductivityError, ElectricParams, FluidModel, FluidParams, NetFlux,
+    EPSILON_0,
+};

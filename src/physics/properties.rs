@@ -3,6 +3,22 @@
 /// Vacuum permittivity, F/m (CODATA 2018).
 pub const EPSILON_0: f64 = 8.854_187_812_8e-12;
 
+/// A conductivity σ (S/m) that fails [`check_conductivity`].
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+#[error("must be positive and finite, got {0} S/m")]
+pub struct ConductivityError(pub f64);
+
+/// The one rule for every conductivity, the fluid's and each particle's: positive and finite
+/// (σ = 0 makes the interface condition `σ_f ∂_n φ⁺ = σ_k ∂_n φ⁻` degenerate). Scene
+/// validation and the electric solver both apply it.
+pub fn check_conductivity(sigma: f64) -> Result<f64, ConductivityError> {
+    if sigma > 0.0 && sigma.is_finite() {
+        Ok(sigma)
+    } else {
+        Err(ConductivityError(sigma))
+    }
+}
+
 /// Electrode potentials: `φ(0, y) = left`, `φ(W, y) = right`; insulated walls at y = 0, H.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ElectricParams {
@@ -36,6 +52,40 @@ pub struct FluidParams {
 }
 
 impl FluidParams {
+    /// A fluid of conductivity σ_f (S/m), relative permittivity ε_r, viscosity μ (Pa s) and
+    /// density ρ (kg/m³); Stokes model, free net flux.
+    pub fn new(
+        conductivity: f64,
+        relative_permittivity: f64,
+        viscosity: f64,
+        density: f64,
+    ) -> Self {
+        Self {
+            conductivity,
+            relative_permittivity,
+            viscosity,
+            density,
+            model: FluidModel::Stokes,
+            net_flux: NetFlux::Free,
+        }
+    }
+
+    /// The electrolyte of the paper's scenes and the scene-file defaults: σ_f = 1e-4 S/m,
+    /// ε_r = 80 (water), μ = 1e-3 Pa s, ρ = 1000 kg/m³.
+    pub fn water() -> Self {
+        Self::new(1e-4, 80.0, 1e-3, 1000.0)
+    }
+
+    /// The same fluid with another model.
+    pub fn with_model(self, model: FluidModel) -> Self {
+        Self { model, ..self }
+    }
+
+    /// The same fluid with another net-flux condition.
+    pub fn with_net_flux(self, net_flux: NetFlux) -> Self {
+        Self { net_flux, ..self }
+    }
+
     /// Absolute permittivity ε_f = ε_r ε_0, F/m.
     pub fn permittivity(&self) -> f64 {
         self.relative_permittivity * EPSILON_0

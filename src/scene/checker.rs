@@ -65,6 +65,22 @@ impl<'a> Checker<'a> {
         self.positive(path, v.unwrap_or(default), unit)
     }
 
+    /// `v` (or `default`) passed through a physics rule; its error is reported at `path`.
+    pub(super) fn rule<E: std::fmt::Display>(
+        &mut self,
+        path: &str,
+        v: f64,
+        rule: impl FnOnce(f64) -> Result<f64, E>,
+    ) -> Option<f64> {
+        match rule(v) {
+            Ok(v) => Some(v),
+            Err(e) => {
+                self.err(path, e.to_string());
+                None
+            }
+        }
+    }
+
     /// Exactly two entries.
     pub(super) fn two<T: Copy + std::fmt::Debug>(&mut self, path: &str, v: &[T]) -> Option<[T; 2]> {
         match v {

@@ -13,7 +13,7 @@ use crate::grid::Grid;
 use crate::physics::electrostatics::resolution::{
     MIN_GAP_CELLS, MIN_HALF_WIDTH_CELLS, MIN_WALL_CELLS,
 };
-use crate::physics::Particle;
+use crate::physics::{check_conductivity, Particle};
 use std::sync::Arc;
 
 /// Fewest cells across a particle's smallest semi-axis, the scene's own rule: twice the least
@@ -85,7 +85,7 @@ fn particle(c: &mut Checker, i: usize, p: &RawParticle, grid: Option<&Grid>) -> 
         .and_then(|v| c.finite_pair(&key(i, "center"), v));
     let sigma = c
         .required(&key(i, "conductivity"), p.conductivity, "S/m")
-        .and_then(|s| c.positive(&key(i, "conductivity"), s, " S/m"));
+        .and_then(|s| c.rule(&key(i, "conductivity"), s, check_conductivity));
     let force = match p.external_force.as_deref() {
         Some(f) => c.finite_pair(&key(i, "external_force"), f),
         None => Some([0.0; 2]),

@@ -12,7 +12,7 @@ use super::read::Lines;
 use super::{Limits, OutputParams, RepulsionParams, Scene, SolverParams, TimeParams};
 use crate::grid::Grid;
 use crate::physics::electrostatics::resolution::MIN_GAP_CELLS;
-use crate::physics::{ElectricParams, FluidModel, FluidParams, NetFlux};
+use crate::physics::{check_conductivity, ElectricParams, FluidModel, FluidParams, NetFlux};
 use decomposition::Partition;
 
 /// Largest cell count per axis (memory, not numerics, is the limit).
@@ -119,15 +119,20 @@ fn electric(c: &mut Checker, e: Option<&RawElectric>) -> Option<ElectricParams> 
 fn fluid(c: &mut Checker, f: Option<&RawFluid>) -> Option<FluidParams> {
     let empty = RawFluid::default();
     let f = f.unwrap_or(&empty);
-    let sigma = c.positive_or("fluid.conductivity", f.conductivity, 1e-4, " S/m");
+    let w = FluidParams::water();
+    let sigma = c.rule(
+        "fluid.conductivity",
+        f.conductivity.unwrap_or(w.conductivity),
+        check_conductivity,
+    );
     let eps = c.positive_or(
         "fluid.relative_permittivity",
         f.relative_permittivity,
-        80.0,
+        w.relative_permittivity,
         "",
     );
-    let mu = c.positive_or("fluid.viscosity", f.viscosity, 1e-3, " Pa s");
-    let rho = c.positive_or("fluid.density", f.density, 1000.0, " kg/m^3");
+    let mu = c.positive_or("fluid.viscosity", f.viscosity, w.viscosity, " Pa s");
+    let rho = c.positive_or("fluid.density", f.density, w.density, " kg/m^3");
     let model = match f.model.unwrap_or(RawModel::Auto) {
         RawModel::Stokes => FluidModel::Stokes,
         RawModel::NavierStokes => FluidModel::NavierStokes,
@@ -137,14 +142,11 @@ fn fluid(c: &mut Checker, f: Option<&RawFluid>) -> Option<FluidParams> {
         RawNetFlux::Free => NetFlux::Free,
         RawNetFlux::Zero => NetFlux::Zero,
     };
-    Some(FluidParams {
-        conductivity: sigma?,
-        relative_permittivity: eps?,
-        viscosity: mu?,
-        density: rho?,
-        model,
-        net_flux,
-    })
+    Some(
+        FluidParams::new(sigma?, eps?, mu?, rho?)
+            .with_model(model)
+            .with_net_flux(net_flux),
+    )
 }
 
 /// Default local error tolerance per step, in cells.

@@ -27,6 +27,11 @@ pub trait Space<V> {
     fn norm(&self, a: &V) -> f64 {
         self.dot(a, a).sqrt()
     }
+    /// `x /= norm`, to make a Krylov basis vector: by default `x *= 1/norm` (one division
+    /// for a long distributed vector).
+    fn normalize(&self, x: &mut V, norm: f64) {
+        self.scale(1.0 / norm, x);
+    }
 }
 
 /// [`Space`] of slab-distributed [`Field`]s: owned points only, sums per column in global
@@ -114,19 +119,56 @@ pub fn fgmres<V: Clone, S: Space<V>>(
 pub fn fgmres_inexact<V: Clone, S: Space<V>>(
     space: &S,
     mut apply: impl FnMut(&V, &mut V),
+    precond: impl FnMut(&V, &mut V, f64),
+    b: &V,
+    x: &mut V,
+    p: &KrylovParams,
+) -> KrylovReport {
+    fgmres_core(space, |v, w, _| apply(v, w), precond, b, x, p, false)
+}
+
+/// Which product `A v` [`fgmres_core`] asks for.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Product {
+    /// For a restart's residual `b − A x`.
+    Restart,
+    /// For the Arnoldi step at least-squares residual `|r_{k-1}|` (an inexact operator may
+    /// be less accurate as it falls: Bouras & Frayssé, SIAM J. Matrix Anal. Appl. 26, 2005).
+    Arnoldi { residual: f64 },
+}
+
+/// The one FGMRES(m) of depsim, right-preconditioned, Givens rotations, modified
+/// Gram–Schmidt: `apply(v, w, product)` sets `w ≈ A v` (told which product it is),
+/// `precond(r, z, |r_{k-1}|)` sets `z ≈ A⁻¹ r`; `x` is the warm start on entry. With
+/// `rescale_warm_start` the warm start is first scaled by the α minimising `|b − α A x0|`
+/// (one product), so a stale guess never costs more than starting cold.
+#[allow(clippy::too_many_arguments)]
+pub fn fgmres_core<V: Clone, S: Space<V>>(
+    space: &S,
+    mut apply: impl FnMut(&V, &mut V, Product),
     mut precond: impl FnMut(&V, &mut V, f64),
     b: &V,
     x: &mut V,
     p: &KrylovParams,
+    rescale_warm_start: bool,
 ) -> KrylovReport {
     let bnorm = space.norm(b);
     let tol = (p.rtol * bnorm).max(p.atol);
     let m = p.restart.max(1);
     let mut r = space.zeros_like(b);
     let mut its = 0;
+    let mut rescale = rescale_warm_start;
     loop {
         // r = b - A x
-        apply(x, &mut r);
+        apply(x, &mut r, Product::Restart);
+        if rescale {
+            // |b − α A x0| ≤ min(|b|, |b − A x0|) at the best α.
+            rescale = false;
+            let ww = space.dot(&r, &r);
+            let alpha = if ww > 0.0 { space.dot(b, &r) / ww } else { 0.0 };
+            space.scale(alpha, x);
+            space.scale(alpha, &mut r);
+        }
         space.scale(-1.0, &mut r);
         space.axpy(1.0, b, &mut r);
         let beta = space.norm(&r);
@@ -140,7 +182,7 @@ pub fn fgmres_inexact<V: Clone, S: Space<V>>(
         }
         let mut v: Vec<V> = Vec::with_capacity(m + 1);
         let mut z: Vec<V> = Vec::with_capacity(m);
-        space.scale(1.0 / beta, &mut r);
+        space.normalize(&mut r, beta);
         v.push(r.clone());
         let mut h = vec![vec![0.0; m]; m + 1];
         let (mut cs, mut sn) = (vec![0.0; m], vec![0.0; m]);
@@ -151,7 +193,7 @@ pub fn fgmres_inexact<V: Clone, S: Space<V>>(
             let mut zk = space.zeros_like(b);
             precond(&v[k], &mut zk, g[k].abs());
             let mut w = space.zeros_like(b);
-            apply(&zk, &mut w);
+            apply(&zk, &mut w, Product::Arnoldi { residual: g[k].abs() });
             z.push(zk);
             // Modified Gram–Schmidt.
             for (i, vi) in v.iter().enumerate() {
@@ -176,7 +218,7 @@ pub fn fgmres_inexact<V: Clone, S: Space<V>>(
             g[k + 1] = -sn[k] * g[k];
             g[k] *= cs[k];
             if wnorm > 0.0 {
-                space.scale(1.0 / wnorm, &mut w);
+                space.normalize(&mut w, wnorm);
             }
             v.push(w);
             k += 1;
@@ -260,6 +302,11 @@ impl Space<Vec<f64>> for LocalSpace {
     }
     fn zeros_like(&self, like: &Vec<f64>) -> Vec<f64> {
         vec![0.0; like.len()]
+    }
+    /// Divides entry by entry (one rounding per entry), the arithmetic the rigid-body
+    /// constraint solve had before it shared [`fgmres_core`]: its iterates stay bitwise.
+    fn normalize(&self, x: &mut Vec<f64>, norm: f64) {
+        x.iter_mut().for_each(|v| *v /= norm);
     }
 }
 

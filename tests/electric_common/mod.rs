@@ -3,7 +3,7 @@
 #![allow(dead_code)]
 
 use depsim::geometry::{Circle, Pose, Shape};
-use depsim::physics::{ElectricParams, FluidModel, FluidParams, NetFlux, Particle};
+use depsim::physics::{ElectricParams, FluidParams, Particle};
 use std::sync::Arc;
 
 /// Circle of radius `a` at `c` in the uniform field `E0 x̂`, `K = (σ_p − σ_f)/(σ_p + σ_f)`:
@@ -41,14 +41,7 @@ impl ExactCircle {
 }
 
 pub fn fluid(sigma: f64, eps_r: f64) -> FluidParams {
-    FluidParams {
-        conductivity: sigma,
-        relative_permittivity: eps_r,
-        viscosity: 1e-3,
-        density: 1e3,
-        model: FluidModel::Stokes,
-        net_flux: NetFlux::Free,
-    }
+    FluidParams::new(sigma, eps_r, 1e-3, 1e3)
 }
 
 pub fn electrodes(left: f64, right: f64) -> ElectricParams {

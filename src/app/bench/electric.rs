@@ -7,7 +7,7 @@
 use super::{Error, ParetoPoint};
 use crate::grid::{Grid, SlabGrid};
 use crate::physics::electrostatics::{ElectricOptions, ElectricSolver};
-use crate::physics::{ElectricParams, FluidModel, FluidParams, NetFlux, Particle};
+use crate::physics::{ElectricParams, FluidParams, Particle};
 use decomposition::{Comm, Field};
 use std::fmt::Write;
 use std::time::Instant;
@@ -28,14 +28,7 @@ pub fn electric(comm: &Comm, cells: &[usize]) -> Result<(String, Vec<ParetoPoint
         let p = |r: f64, x| Particle::circle(r, x, 1e-5);
         vec![p(9.0 * um, c1), p(4.5 * um, c2)]
     };
-    let fluid = FluidParams {
-        conductivity: 1e-4,
-        relative_permittivity: 80.0,
-        viscosity: 1e-3,
-        density: 1e3,
-        model: FluidModel::Stokes,
-        net_flux: NetFlux::Free,
-    };
+    let fluid = FluidParams::water();
     let electric = ElectricParams {
         left_potential: -0.5,
         right_potential: 0.5,

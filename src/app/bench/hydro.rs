@@ -6,7 +6,7 @@
 use super::{Error, ParetoPoint};
 use crate::grid::{Grid, SlabGrid};
 use crate::physics::hydrodynamics::{HydroOptions, HydroSolver};
-use crate::physics::{FluidModel, FluidParams, NetFlux, Particle};
+use crate::physics::{FluidParams, NetFlux, Particle};
 use crate::solvers::krylov::KrylovParams;
 use crate::solvers::multigrid::{Multigrid, YBoundary};
 use crate::solvers::stokes::{PlainPoisson, GHOST};
@@ -40,14 +40,7 @@ pub fn hydro(comm: &Comm, cells: &[usize]) -> Result<(String, Vec<ParetoPoint>),
     for &n in cells {
         let grid = Grid::new(height, height, n, n);
         let slab = SlabGrid::new(grid, comm, GHOST)?;
-        let fluid = FluidParams {
-            conductivity: 1e-4,
-            relative_permittivity: 80.0,
-            viscosity: mu,
-            density: 1000.0,
-            model: FluidModel::Stokes,
-            net_flux: NetFlux::Zero,
-        };
+        let fluid = FluidParams::new(1e-4, 80.0, mu, 1000.0).with_net_flux(NetFlux::Zero);
         let a = k * height / 2.0;
         let p = Particle::circle(a, [height / 2.0, height / 2.0], 1e-5);
         let mut solver = HydroSolver::new(&slab, &fluid, HydroOptions::default())?;

@@ -33,6 +33,22 @@ pub struct Crossing {
     pub speed: f64,
 }
 
+impl Crossing {
+    /// The jump data at the crossing: its geometry, and `(q, dq/ds)` interpolated from the
+    /// particle's control-point values `q`, `dq/dt`.
+    pub fn jump_data(&self, controls: &ControlPoints, q: &[f64], dq_dt: &[f64]) -> JumpData {
+        let (qv, qt) = controls.interpolate(self.t, q, dq_dt);
+        JumpData {
+            x: [0.0; 2],
+            normal: self.normal,
+            tangent: self.tangent,
+            curvature: self.curvature,
+            q: qv,
+            dq_ds: qt / self.speed,
+        }
+    }
+}
+
 /// All crossings of one rank's owned cells.
 #[derive(Debug, Clone, Default)]
 pub struct Crossings {
@@ -128,16 +144,7 @@ impl Crossings {
     ) {
         let ih2 = 1.0 / (h * h);
         for c in &self.list {
-            let (qv, qt) =
-                controls[c.particle].interpolate(c.t, &q[c.particle], &dq_dt[c.particle]);
-            let jd = JumpData {
-                x: [0.0; 2],
-                normal: c.normal,
-                tangent: c.tangent,
-                curvature: c.curvature,
-                q: qv,
-                dq_ds: qt / c.speed,
-            };
+            let jd = c.jump_data(&controls[c.particle], &q[c.particle], &dq_dt[c.particle]);
             rhs[c.cell] += c.sign * jd.jump(c.d) * ih2;
         }
     }

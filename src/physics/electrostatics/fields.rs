@@ -4,7 +4,6 @@
 //! order on both sides. Boundary faces use the ghost value of their condition.
 
 use super::{ElectricSolver, PotentialSolution};
-use crate::operators::iim::JumpData;
 use crate::physics::ElectricParams;
 use decomposition::{Comm, Field};
 use std::collections::HashMap;
@@ -29,15 +28,7 @@ pub fn electric_field(
     let near_index = |i: isize, j: isize| ((i - owned.start as isize) * ny + j) as usize;
     let mut near = vec![0u8; owned.len() * g.ny];
     for c in &geo.crossings.list {
-        let (qv, qt) = geo.controls[c.particle].interpolate(c.t, &qs[c.particle], &dq[c.particle]);
-        let jd = JumpData {
-            x: [0.0; 2],
-            normal: c.normal,
-            tangent: c.tangent,
-            curvature: c.curvature,
-            q: qv,
-            dq_ds: qt / c.speed,
-        };
+        let jd = c.jump_data(&geo.controls[c.particle], &qs[c.particle], &dq[c.particle]);
         let dir = if c.d[0].abs() > c.d[1].abs() {
             (c.d[0].signum() as isize, 0)
         } else {

@@ -10,7 +10,7 @@
 use super::ElectricError;
 use crate::geometry::MarkerSet;
 use crate::grid::SlabGrid;
-use crate::physics::Particle;
+use crate::physics::{check_conductivity, Particle};
 
 /// Fewest grid cells across a particle's smallest half-width.
 pub const MIN_HALF_WIDTH_CELLS: f64 = 1.5;
@@ -27,10 +27,9 @@ pub fn validate(slab: &SlabGrid, particles: &[Particle]) -> Result<(), ElectricE
     let g = &slab.grid;
     let h = g.h;
     for (k, p) in particles.iter().enumerate() {
-        if !(p.conductivity > 0.0 && p.conductivity.is_finite()) {
+        if let Err(e) = check_conductivity(p.conductivity) {
             return Err(ElectricError::Input(format!(
-                "particle {k}: conductivity must be positive and finite, got {}",
-                p.conductivity
+                "particle {k}: conductivity {e}"
             )));
         }
         let [cx, cy] = p.body.pose.center;

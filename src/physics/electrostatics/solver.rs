@@ -6,8 +6,7 @@ use super::resolution::validate;
 use super::schur::{Augmented, AugmentedSpace};
 use super::{ElectricError, ElectricOptions};
 use crate::grid::SlabGrid;
-use crate::operators::iim::JumpData;
-use crate::physics::{ElectricParams, FluidParams, Particle};
+use crate::physics::{check_conductivity, ElectricParams, FluidParams, Particle};
 use crate::solvers::krylov::{fgmres_inexact, KrylovParams, KrylovReport};
 use crate::solvers::multigrid::{Multigrid, YBoundary};
 use decomposition::{Comm, Field, Layout, Stagger};
@@ -50,11 +49,8 @@ impl ElectricSolver {
         fluid: &FluidParams,
         opts: ElectricOptions,
     ) -> Result<Self, ElectricError> {
-        if !(fluid.conductivity > 0.0 && fluid.conductivity.is_finite()) {
-            return Err(ElectricError::Input(format!(
-                "fluid conductivity must be positive and finite, got {}",
-                fluid.conductivity
-            )));
+        if let Err(e) = check_conductivity(fluid.conductivity) {
+            return Err(ElectricError::Input(format!("fluid conductivity {e}")));
         }
         if !(electric.left_potential.is_finite() && electric.right_potential.is_finite()) {
             return Err(ElectricError::Input(
@@ -182,16 +178,7 @@ impl ElectricSolver {
         let own = self.layout.owned_x();
         let mut parts = vec![0.0; own.len() * np];
         for c in &geo.crossings.list {
-            let (qv, qt) =
-                geo.controls[c.particle].interpolate(c.t, &qs[c.particle], &dq[c.particle]);
-            let jd = JumpData {
-                x: [0.0; 2],
-                normal: c.normal,
-                tangent: c.tangent,
-                curvature: c.curvature,
-                q: qv,
-                dq_ds: qt / c.speed,
-            };
+            let jd = c.jump_data(&geo.controls[c.particle], &qs[c.particle], &dq[c.particle]);
             parts[(c.cell.0 as usize - own.start) * np + c.particle] += c.sign * jd.jump(c.d);
         }
         comm.ordered_sums(&parts, np)

@@ -1,61 +1,9 @@
-//! Shared helpers of the tests that drive the `depsim` binary or an example: a scratch
-//! directory with a scene, the command on 1 rank (direct) or P ranks (`mpirun`), commands
-//! bounded in time, the trajectory rows and HDF5 comparison.
-#![allow(dead_code)]
+//! Commands bounded in time: a hung command (a rank waiting forever on another) fails its
+//! test with a message naming it, instead of stalling the whole suite.
 
 use std::io::Read;
-use std::path::{Path, PathBuf};
 use std::process::{Child, Command, ExitStatus, Output, Stdio};
 use std::time::{Duration, Instant};
-
-pub const BIN: &str = env!("CARGO_BIN_EXE_depsim");
-
-/// A fresh directory `depsim-{name}-{pid}` in the temp dir holding `scene.toml` = `scene`.
-pub fn scratch(name: &str, scene: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("depsim-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    std::fs::write(dir.join("scene.toml"), scene).unwrap();
-    dir
-}
-
-/// `depsim ARGS` in `dir`: the binary itself on one rank, `mpirun -n P` (as root allowed)
-/// otherwise.
-pub fn depsim(ranks: usize, dir: &Path, args: &[&str]) -> Command {
-    launch(&[], ranks, dir, args)
-}
-
-/// [`depsim`] at CPU priority `niceness` (`nice -n`, which execs: the pid is depsim's or
-/// mpirun's, and the ranks inherit it).
-pub fn depsim_niced(niceness: u32, ranks: usize, dir: &Path, args: &[&str]) -> Command {
-    launch(&["nice", "-n", &niceness.to_string()], ranks, dir, args)
-}
-
-fn launch(prefix: &[&str], ranks: usize, dir: &Path, args: &[&str]) -> Command {
-    let n = ranks.to_string();
-    let mut words: Vec<&str> = prefix.to_vec();
-    if ranks > 1 {
-        words.extend(["mpirun", "--oversubscribe", "-n", &n]);
-    }
-    words.push(BIN);
-    let mut cmd = Command::new(words[0]);
-    cmd.args(&words[1..])
-        .args(args)
-        .current_dir(dir)
-        .env("OMPI_ALLOW_RUN_AS_ROOT", "1")
-        .env("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1");
-    cmd
-}
-
-/// The numbers of every row of `out/trajectories.csv` below the header.
-pub fn trajectory_rows(dir: &Path) -> Vec<Vec<f64>> {
-    std::fs::read_to_string(dir.join("out/trajectories.csv"))
-        .unwrap()
-        .lines()
-        .skip(1)
-        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
-        .collect()
-}
 
 /// How long one command of a test may take before it counts as hung: far above the longest
 /// measured (about 100 s on a loaded 2-core machine), far below CI's limit, so that a hang fails
@@ -147,22 +95,4 @@ pub fn kill_tree(pid: u32) {
         i += 1;
     }
     let _ = Command::new("kill").arg("-KILL").args(&all).status();
-}
-
-/// Asserts that two HDF5 files hold the same data (`h5diff`), the run record `/run` (wall
-/// times, host) aside.
-pub fn same_h5(a: &Path, b: &Path) {
-    let out = Command::new("h5diff")
-        .args(["--exclude-path", "/run"])
-        .arg(a)
-        .arg(b)
-        .bounded_output()
-        .expect("h5diff (hdf5-tools)");
-    assert!(
-        out.status.success(),
-        "{} and {} differ: {}",
-        a.display(),
-        b.display(),
-        String::from_utf8_lossy(&out.stdout)
-    );
 }

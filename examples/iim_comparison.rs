@@ -107,13 +107,7 @@ fn interface_measures(
         es = es.max((g[1] + e[0]).hypot(g[2] + e[1]));
     }
     let (surf, _) = mst::surface_forces(comm, geo, u, q, particles, 1.0);
-    let delta = [mst::contour_offset(
-        0,
-        particles,
-        grid.width,
-        grid.height,
-        grid.h,
-    )];
+    let delta = [mst::contour_offset(0, particles, grid.width, grid.height)];
     let cont = mst::contour_forces(comm, geo, u, particles, 1.0, grid.h, grid.nx, &delta);
     // Net current through the same contour, ∮ ∂φ/∂n ds (zero: no charge on the particle).
     let p = &particles[0];

@@ -11,7 +11,7 @@ mod gap;
 mod markers;
 mod pose;
 
-pub use body::Body;
+pub use body::{min_gap, Body};
 pub use circle::Circle;
 pub use ellipse::Ellipse;
 pub use gap::{contact, Contact};

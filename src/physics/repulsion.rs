@@ -48,10 +48,7 @@ impl Repulsion {
         };
         for (i, a) in particles.iter().enumerate() {
             for (j, b) in particles.iter().enumerate().skip(i + 1) {
-                let dc = (b.body.pose.center[0] - a.body.pose.center[0])
-                    .hypot(b.body.pose.center[1] - a.body.pose.center[1]);
-                if dc > a.body.shape.bounding_radius() + b.body.shape.bounding_radius() + self.range
-                {
+                if a.body.gap_lower_bound(&b.body) > self.range {
                     continue;
                 }
                 let k = a.body.contact(&b.body);
@@ -62,16 +59,9 @@ impl Repulsion {
                     add(&mut out, i, k.on_a, [-f[0], -f[1]]);
                 }
             }
-            // Walls: outward normal n of each side, the wall at `n · x = level`.
-            let frame = a.body.frame();
-            for (n, level) in [
-                ([-1.0, 0.0], 0.0),
-                ([1.0, 0.0], width),
-                ([0.0, -1.0], 0.0),
-                ([0.0, 1.0], height),
-            ] {
-                let at = frame.to_world(a.body.shape.support_point(frame.unrotate(n)));
-                let gap = level * (n[0] + n[1]) - (at[0] * n[0] + at[1] * n[1]);
+            // Walls: pushed against the outward normal n of each side, at the closest point.
+            let outward = [[-1.0, 0.0], [1.0, 0.0], [0.0, -1.0], [0.0, 1.0]];
+            for ((gap, at), n) in a.body.wall_gaps(width, height).into_iter().zip(outward) {
                 let m = self.magnitude(gap);
                 if m > 0.0 {
                     add(&mut out, i, at, [-m * n[0], -m * n[1]]);

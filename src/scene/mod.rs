@@ -11,7 +11,6 @@
 
 mod checker;
 mod error;
-mod gap;
 mod particles;
 pub mod raw;
 mod read;
@@ -19,7 +18,6 @@ mod validate;
 pub use validate::DEFAULT_TOLERANCE_CELLS;
 
 pub use error::{SceneError, SceneErrors};
-pub use gap::{gap, gap_lower_bound, min_gap};
 
 use crate::grid::Grid;
 use crate::physics::{ElectricParams, FluidParams, Particle};
@@ -196,7 +194,7 @@ impl Scene {
 
     /// Smallest surface gap between any two particles, metres (`None` with fewer than two).
     pub fn min_gap(&self) -> Option<f64> {
-        gap::min_gap(&self.particles)
+        crate::geometry::min_gap(&self.particles)
     }
 }
 

@@ -5,7 +5,6 @@
 //! reports all of its problems; the scene is built only if every check passed.
 
 use super::checker::{Checker, UM};
-use super::gap::{gap, gap_lower_bound};
 use super::raw::{RawParticle, RawShape};
 use super::{ParticleInfo, ShapeKind};
 use crate::geometry::{Circle, Ellipse, Pose, Shape};
@@ -146,23 +145,14 @@ fn inside(c: &mut Checker, i: usize, [x, y]: [f64; 2], g: &Grid) -> bool {
     ok
 }
 
-/// Half extents of the axis-aligned bounding box of a rotated ellipse (or circle).
-fn half_extents(info: &ParticleInfo, angle: f64) -> [f64; 2] {
-    let [a, b] = info.semi_axes;
-    let (s, co) = angle.sin_cos();
-    [(a * co).hypot(b * s), (a * s).hypot(b * co)]
-}
-
 /// Clear of the domain boundary, and resolved by the grid.
 fn fits(c: &mut Checker, i: usize, p: &Particle, info: &ParticleInfo, g: &Grid) -> bool {
-    let [x, y] = p.body.pose.center;
-    let [ex, ey] = half_extents(info, p.body.pose.angle);
-    let sides = [
-        (x - ex, "x = 0"),
-        (g.width - (x + ex), "x = width"),
-        (y - ey, "y = 0"),
-        (g.height - (y + ey), "y = height"),
-    ];
+    let gaps = p.body.wall_gaps(g.width, g.height);
+    let sides: Vec<(f64, &str)> = gaps
+        .iter()
+        .zip(["x = 0", "x = width", "y = 0", "y = height"])
+        .map(|((gap, _), side)| (*gap, side))
+        .collect();
     let crossed: Vec<String> = sides
         .iter()
         .filter(|(clearance, _)| *clearance <= 0.0)
@@ -243,10 +233,10 @@ pub(super) fn particles(
                 .fold(0.0, |m: f64, &s| m.max(s));
             // The electric solver needs this much fluid between two surfaces.
             let min_gap = grid.as_ref().map_or(0.0, |g| MIN_GAP_CELLS * g.h);
-            if gap_lower_bound(pi, pj) > (1e-9 * size).max(min_gap) {
+            if pi.body.gap_lower_bound(&pj.body) > (1e-9 * size).max(min_gap) {
                 continue;
             }
-            let g = gap(pi, pj);
+            let g = pi.body.gap(&pj.body);
             if g.abs() <= 1e-9 * size {
                 c.err(
                     &format!("particles[{j}]"),

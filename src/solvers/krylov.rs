@@ -193,7 +193,13 @@ pub fn fgmres_core<V: Clone, S: Space<V>>(
             let mut zk = space.zeros_like(b);
             precond(&v[k], &mut zk, g[k].abs());
             let mut w = space.zeros_like(b);
-            apply(&zk, &mut w, Product::Arnoldi { residual: g[k].abs() });
+            apply(
+                &zk,
+                &mut w,
+                Product::Arnoldi {
+                    residual: g[k].abs(),
+                },
+            );
             z.push(zk);
             // Modified Gram–Schmidt.
             for (i, vi) in v.iter().enumerate() {

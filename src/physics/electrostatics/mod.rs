@@ -167,7 +167,7 @@ impl ElectricSolver {
         let g = &self.slab.grid;
         let (contour, delta) = if self.opts.contour {
             let delta: Vec<f64> = (0..particles.len())
-                .map(|k| mst::contour_offset(k, particles, g.width, g.height, g.h))
+                .map(|k| mst::contour_offset(k, particles, g.width, g.height))
                 .collect();
             let c = mst::contour_forces(
                 comm,

@@ -14,7 +14,6 @@
 //! decomposition.
 
 use super::geometry::{owner_column, InterfaceGeometry};
-use super::resolution::min_gap;
 use crate::geometry::Vec2;
 use crate::operators::iim::LocalFit;
 use crate::physics::Particle;
@@ -116,23 +115,19 @@ pub fn surface_forces(
     (forces, markers)
 }
 
-/// Offset of the cross-check contour from particle k: half the clearance to the nearest
-/// other particle or wall, at most the particle's bounding radius.
-pub fn contour_offset(k: usize, particles: &[Particle], width: f64, height: f64, h: f64) -> f64 {
-    let p = &particles[k];
-    let mut clear = p.body.shape.bounding_radius();
+/// Offset of the cross-check contour from particle k: half the gap to the nearest other
+/// particle or wall ([`crate::geometry::Body::gap`], [`crate::geometry::Body::wall_clearance`]),
+/// at most the particle's bounding radius.
+pub fn contour_offset(k: usize, particles: &[Particle], width: f64, height: f64) -> f64 {
+    let p = &particles[k].body;
+    let mut clear = p.shape.bounding_radius();
     for (l, o) in particles.iter().enumerate() {
-        if l != k {
-            clear = clear.min(0.5 * min_gap(p, o, 0.25 * h));
+        // A pair whose bounding discs are more than twice the clearance apart cannot lower it.
+        if l != k && 0.5 * p.gap_lower_bound(&o.body) < clear {
+            clear = clear.min(0.5 * p.gap(&o.body));
         }
     }
-    let c = p.body.pose.center;
-    let r = p.body.shape.bounding_radius();
-    let wall = (c[0] - r)
-        .min(width - c[0] - r)
-        .min(c[1] - r)
-        .min(height - c[1] - r);
-    clear.min(0.5 * wall)
+    clear.min(0.5 * p.wall_clearance(width, height))
 }
 
 /// Force and torque per particle by the trapezoidal rule on the offset contour at `delta[k]`

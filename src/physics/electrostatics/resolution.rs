@@ -8,7 +8,6 @@
 //! ```
 
 use super::ElectricError;
-use crate::geometry::MarkerSet;
 use crate::grid::SlabGrid;
 use crate::physics::{check_conductivity, Particle};
 
@@ -46,22 +45,23 @@ pub fn validate(slab: &SlabGrid, particles: &[Particle]) -> Result<(), ElectricE
                 MIN_HALF_WIDTH_CELLS * h
             )));
         }
-        let m = MarkerSet::with_spacing(p.body.shape.as_ref(), &p.body.frame(), 0.25 * h);
-        for mk in &m.markers {
-            let [x, y] = mk.x;
-            let clear = x.min(g.width - x).min(y).min(g.height - y);
-            if clear.is_nan() || clear < MIN_WALL_CELLS * h {
-                return Err(ElectricError::Input(format!(
-                    "particle {k}: boundary comes within {clear:e} m of the box walls; it must stay {MIN_WALL_CELLS} grid cells ({:e} m) inside",
-                    MIN_WALL_CELLS * h
-                )));
-            }
+        let clear = p.body.wall_clearance(g.width, g.height);
+        if clear.is_nan() || clear < MIN_WALL_CELLS * h {
+            return Err(ElectricError::Input(format!(
+                "particle {k}: boundary comes within {clear:e} m of the box walls; it must stay {MIN_WALL_CELLS} grid cells ({:e} m) inside",
+                MIN_WALL_CELLS * h
+            )));
         }
     }
     for a in 0..particles.len() {
         for b in a + 1..particles.len() {
-            let gap = min_gap(&particles[a], &particles[b], 0.25 * h);
-            if gap < MIN_GAP_CELLS * h {
+            let (pa, pb) = (&particles[a].body, &particles[b].body);
+            // Bounding discs this far apart cannot be closer than the limit.
+            if pa.gap_lower_bound(pb) >= MIN_GAP_CELLS * h {
+                continue;
+            }
+            let gap = pa.gap(pb);
+            if gap.is_nan() || gap < MIN_GAP_CELLS * h {
                 return Err(ElectricError::Input(format!(
                     "particles {a} and {b} overlap or are closer than {MIN_GAP_CELLS} grid cells (gap {gap:e} m, {MIN_GAP_CELLS} h = {:e} m)",
                     MIN_GAP_CELLS * h
@@ -70,32 +70,4 @@ pub fn validate(slab: &SlabGrid, particles: &[Particle]) -> Result<(), ElectricE
         }
     }
     Ok(())
-}
-
-/// Smallest distance between the boundaries of `a` and `b` (0 if they overlap), from
-/// markers `spacing` apart.
-pub fn min_gap(a: &Particle, b: &Particle, spacing: f64) -> f64 {
-    let ca = a.body.pose.center;
-    let dc = (ca[0] - b.body.pose.center[0]).hypot(ca[1] - b.body.pose.center[1]);
-    let bound = dc - a.body.shape.bounding_radius() - b.body.shape.bounding_radius();
-    if bound > 20.0 * spacing {
-        return bound;
-    }
-    let ma = MarkerSet::with_spacing(a.body.shape.as_ref(), &a.body.frame(), spacing);
-    let mb = MarkerSet::with_spacing(b.body.shape.as_ref(), &b.body.frame(), spacing);
-    let mut gap = f64::INFINITY;
-    for x in &ma.markers {
-        if b.body.level_set(x.x) < 0.0 {
-            return 0.0;
-        }
-        for y in &mb.markers {
-            gap = gap.min((x.x[0] - y.x[0]).hypot(x.x[1] - y.x[1]));
-        }
-    }
-    for y in &mb.markers {
-        if a.body.level_set(y.x) < 0.0 {
-            return 0.0;
-        }
-    }
-    gap
 }

@@ -10,13 +10,15 @@
 # Scenes (each on every rank count, with both binaries):
 #   2c        inputs/default.toml at 128² to t = 0.5 s, HDF5 fields, PNGs and checkpoints on
 #   3c        inputs/paper/3c.toml (two ellipses) at 128² to t = 0.3 s, checkpoints on
-#   ns        two circles at 96² with model = "navier-stokes" to t = 0.1 s (as
-#             tests/cli_navier_stokes.rs), checkpoints on
+#   ns        tests/inputs/two_circles.toml (two circles at 96² to t = 0.1 s, checkpoints
+#             on) with model = "navier-stokes", as tests/cli_navier_stokes.rs
 #   forces    `depsim forces --json` of 2c and 3c (and their forces.h5)
 #   velocities `depsim velocities --json` of 2c, 3c and ns
+#   tables    `depsim forces` and `depsim velocities` of 2c (the printed tables), `depsim check`
 # Compared, baseline against new at each rank count: trajectories.csv, checkpoint_*.bin,
 # fields.xmf and the PNGs with cmp; every .h5 with `h5diff --exclude-path /run` (the run
-# record holds wall times and the rank count); JSON with its wall-time keys removed. The new
+# record holds wall times and the rank count); JSON with its wall-time keys removed; the
+# tables with the wall time at the end of their first line removed. The new
 # binary's 2-rank outputs are also compared with its 1-rank ones (trajectories, HDF5, JSON).
 # Prints one line per comparison and exits 1 if any differs. About 5 minutes on 2 cores.
 set -euo pipefail
@@ -50,31 +52,12 @@ sed -e 's/^cells = .*/cells = [128, 128]/' -e 's/^end = .*/end = 0.5/' \
 sed -e 's/^cells = .*/cells = [128, 128]/' -e 's/^end = .*/end = 0.3/' \
     -e 's|^directory = .*|directory = "out"|' -e 's/^checkpoint_every = .*/checkpoint_every = 0.2/' \
     "$root/inputs/paper/3c.toml" > "$scenes/3c.toml"
-cat > "$scenes/ns.toml" << 'EOF'
-[domain]
-cells = [96, 96]
-[fluid]
-model = "navier-stokes"
-density = 1000.0
-[[particles]]
-shape = "circle"
-radius = 9.0
-center = [66.0, 66.0]
-conductivity = 1e-5
-[[particles]]
-shape = "circle"
-radius = 7.0
-center = [82.0, 82.0]
-conductivity = 1e-5
-[time]
-end = 0.1
-max_step = 0.05
-[output]
-directory = "out"
-every = 0.05
-checkpoint_every = 0.05
-png = false
-EOF
+# The test scene (tests/inputs/two_circles.toml) in Navier–Stokes mode, without PNGs.
+{
+    sed 's/^checkpoint_every = 0.05$/checkpoint_every = 0.05\npng = false/' \
+        "$root/tests/inputs/two_circles.toml"
+    printf '\n[fluid]\nmodel = "navier-stokes"\ndensity = 1000.0\n'
+} > "$scenes/ns.toml"
 
 # launch BIN RANKS DIR ARGS...: runs in DIR, stdout to DIR/stdout, stderr to DIR/stderr.
 launch() {
@@ -109,6 +92,11 @@ for which in base new; do
             mkdir -p "$d" && cp "$scenes/$s.toml" "$d/scene.toml"
             launch "$bin" "$n" "$d" velocities scene.toml --json
         done
+        for c in forces velocities check; do
+            d="$work/$which/$n/table-$c"
+            mkdir -p "$d" && cp "$scenes/2c.toml" "$d/scene.toml"
+            launch "$bin" "$n" "$d" "$c" scene.toml
+        done
         echo "ran: $which binary on $n rank(s)"
     done
 done
@@ -142,12 +130,21 @@ same_h5() {
         report DIFFERENT "$3"
     fi
 }
+# A printed table without the wall time (`, 1.234 s` ending its first line).
+same_table() {
+    if cmp -s <(sed '1s/, [0-9.]* s$//' "$1") <(sed '1s/, [0-9.]* s$//' "$2"); then
+        report same "$3"
+    else
+        report DIFFERENT "$3"
+    fi
+}
 same_json() {
     if cmp -s <(strip_json "$1") <(strip_json "$2"); then report same "$3"; else report DIFFERENT "$3"; fi
 }
 
-# compare A_ROOT B_ROOT LABEL FULL: every output of A against B (FULL: also checkpoints, xmf
-# and PNGs, which hold the rank count or are written by rank 0 only in the same way).
+# compare A_ROOT B_ROOT LABEL FULL: every output of A against B (FULL = full: also the
+# checkpoints, xmf, PNGs and the check line; for two rank counts these are either written by
+# rank 0 alike or name the rank count).
 compare() {
     local a=$1 b=$2 label=$3 full=$4
     for s in 2c 3c ns; do
@@ -173,6 +170,13 @@ compare() {
     for s in 2c 3c ns; do
         same_json "$a/velocities-$s/stdout" "$b/velocities-$s/stdout" "$label velocities $s JSON"
     done
+    for c in forces velocities; do
+        same_table "$a/table-$c/stdout" "$b/table-$c/stdout" "$label $c 2c table"
+    done
+    # `check` names the rank count it validated for.
+    [ "$full" = full ] && same_file "$a/table-check/stdout" "$b/table-check/stdout" \
+        "$label check 2c line"
+    return 0
 }
 
 for n in $ranks; do

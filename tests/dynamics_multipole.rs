@@ -8,6 +8,7 @@ use decomposition::{Comm, Environment};
 use depsim::dynamics::coupled::{CoupledModel, ForceSolver, MobilitySolver};
 use depsim::dynamics::stepper::{Heun, StepControl};
 use depsim::dynamics::time_loop::{march, RunConfig, RunSummary};
+use depsim::dynamics::SolverError;
 use depsim::geometry::Vec2;
 use depsim::io::checkpoint::Checkpoint;
 use depsim::physics::multipole::{Cylinder, MultipoleSolution};
@@ -19,7 +20,7 @@ const E0: f64 = 1.0 / 150e-6;
 
 struct Multipole;
 impl ForceSolver for Multipole {
-    fn forces(&mut self, ps: &[Particle]) -> Result<Vec<(Vec2, f64)>, String> {
+    fn forces(&mut self, ps: &[Particle]) -> Result<Vec<(Vec2, f64)>, SolverError> {
         let cyl: Vec<Cylinder> = ps
             .iter()
             .map(|p| Cylinder {
@@ -42,7 +43,7 @@ impl MobilitySolver for LocalDrag {
         _time: f64,
         ps: &[Particle],
         loads: &[(Vec2, f64)],
-    ) -> Result<Vec<(Vec2, f64)>, String> {
+    ) -> Result<Vec<(Vec2, f64)>, SolverError> {
         let xi = 4.0 * std::f64::consts::PI * 1e-3;
         Ok(ps
             .iter()

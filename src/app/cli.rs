@@ -12,6 +12,7 @@
 //! | 2 | invalid input: bad arguments or an invalid scene (nothing was computed or written) |
 //! | 3 | the requested computation is not available in this build |
 
+use crate::app::commands::check::CheckReport;
 use crate::app::log::Log;
 use crate::scene::{Limits, Scene, SceneError, SceneErrors, DEFAULT_SOURCE};
 use clap::{Parser, Subcommand};
@@ -269,25 +270,8 @@ pub fn load_scene(
 /// `depsim check`: the scene is valid; say what it holds.
 pub fn check(scene: &Scene, limits: &Limits, env: &Environment) -> Result<(), Failure> {
     if env.comm().is_root() {
-        let g = &scene.grid;
-        let gap = scene.min_gap().map_or(String::new(), |d| {
-            format!(", closest surface gap {:.4} µm", d * 1e6)
-        });
-        let n = scene.particles.len();
         // A closed stdout (`| head -0`) is not worth a panic.
-        let _ = writeln!(
-            std::io::stdout(),
-            "ok: {}: {} x {} µm, {} x {} cells of {:.4} µm, {n} particle{}{gap}; valid for {} rank{}",
-            scene.source,
-            g.width * 1e6,
-            g.height * 1e6,
-            g.nx,
-            g.ny,
-            g.h * 1e6,
-            if n == 1 { "" } else { "s" },
-            limits.ranks,
-            if limits.ranks == 1 { "" } else { "s" },
-        );
+        let _ = writeln!(std::io::stdout(), "{}", CheckReport { scene, limits });
     }
     Ok(())
 }
@@ -325,82 +309,31 @@ pub fn run_command(
 pub fn forces(scene: &Scene, env: &Environment, json: bool) -> Result<(), Failure> {
     let report =
         crate::app::commands::forces::forces(scene, env.comm()).map_err(Failure::Failed)?;
-    if env.comm().is_root() {
-        let mut out = std::io::stdout();
-        if json {
-            let text =
-                serde_json::to_string_pretty(&report).map_err(|e| Failure::Failed(Box::new(e)))?;
-            let _ = writeln!(out, "{text}");
-        } else {
-            let g = &report.grid;
-            let _ = writeln!(
-                out,
-                "grid {} x {}, h = {:.4} µm; {} interface / {} Poisson iterations, residual {:.1e}, {:.3} s",
-                g.cells[0],
-                g.cells[1],
-                g.spacing * 1e6,
-                report.interface_iterations,
-                report.poisson_iterations,
-                report.relative_residual,
-                report.wall_time_seconds
-            );
-            let _ = writeln!(
-                out,
-                "particle  force_x (N/m)  force_y (N/m)  torque (N m/m)  surface_x      surface_y"
-            );
-            for p in &report.particles {
-                let _ = writeln!(
-                    out,
-                    "{:8}  {:+.6e}  {:+.6e}  {:+.6e}   {:+.6e}  {:+.6e}",
-                    p.index,
-                    p.force[0],
-                    p.force[1],
-                    p.torque,
-                    p.surface_force[0],
-                    p.surface_force[1]
-                );
-            }
-        }
-    }
-    Ok(())
+    print_report(env, &report, json)
 }
 
 /// `depsim velocities`: one coupled electric + fluid evaluation; JSON or a table on stdout.
 pub fn velocities(scene: &Scene, env: &Environment, json: bool) -> Result<(), Failure> {
     let report =
         crate::app::commands::velocities::velocities(scene, env.comm()).map_err(Failure::Failed)?;
+    print_report(env, &report, json)
+}
+
+/// A report on rank 0's stdout: pretty JSON, or its table (`Display`).
+fn print_report(
+    env: &Environment,
+    report: &(impl serde::Serialize + std::fmt::Display),
+    json: bool,
+) -> Result<(), Failure> {
     if env.comm().is_root() {
         let mut out = std::io::stdout();
+        // A closed stdout (`| head -0`) is not worth a panic.
         if json {
             let text =
-                serde_json::to_string_pretty(&report).map_err(|e| Failure::Failed(Box::new(e)))?;
+                serde_json::to_string_pretty(report).map_err(|e| Failure::Failed(Box::new(e)))?;
             let _ = writeln!(out, "{text}");
         } else {
-            let _ = writeln!(
-                out,
-                "grid {} x {}; {}; {} constraint / {} Stokes iterations, residual {:.1e}, {:.3} s",
-                report.cells[0],
-                report.cells[1],
-                report.fluid_model,
-                report.constraint_iterations,
-                report.stokes_iterations,
-                report.constraint_residual,
-                report.wall_time_seconds
-            );
-            let _ = writeln!(out, "particle  force_x (N/m)  force_y (N/m)  torque (N m/m)  vx (m/s)       vy (m/s)       omega (rad/s)");
-            for p in &report.particles {
-                let _ = writeln!(
-                    out,
-                    "{:8}  {:+.6e}  {:+.6e}  {:+.6e}   {:+.6e}  {:+.6e}  {:+.6e}",
-                    p.index,
-                    p.force[0],
-                    p.force[1],
-                    p.torque,
-                    p.velocity[0],
-                    p.velocity[1],
-                    p.angular_velocity
-                );
-            }
+            let _ = write!(out, "{report}");
         }
     }
     Ok(())

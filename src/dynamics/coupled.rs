@@ -10,6 +10,7 @@
 //! The force reported with each evaluation (and in `trajectories.csv`) is the total
 //! non-hydrodynamic load `F_k` that the fluid's drag balances.
 
+use super::error::{ModelError, SolverError};
 use super::stepper::{BodyState, Evaluation, RateModel};
 use crate::geometry::Vec2;
 use crate::physics::repulsion::Repulsion;
@@ -20,12 +21,12 @@ pub type SavedArray = (String, Vec<f64>);
 
 /// DEP force and torque on every particle.
 pub trait ForceSolver {
-    fn forces(&mut self, particles: &[Particle]) -> Result<Vec<(Vec2, f64)>, String>;
+    fn forces(&mut self, particles: &[Particle]) -> Result<Vec<(Vec2, f64)>, SolverError>;
     /// State that changes the next solve's bits (warm starts), as global arrays.
     fn save(&self) -> Vec<SavedArray> {
         Vec::new()
     }
-    fn restore(&mut self, _arrays: &[SavedArray]) -> Result<(), String> {
+    fn restore(&mut self, _arrays: &[SavedArray]) -> Result<(), SolverError> {
         Ok(())
     }
 }
@@ -37,7 +38,7 @@ pub trait MobilitySolver {
         time: f64,
         particles: &[Particle],
         loads: &[(Vec2, f64)],
-    ) -> Result<Vec<(Vec2, f64)>, String>;
+    ) -> Result<Vec<(Vec2, f64)>, SolverError>;
     /// The evaluation just made at `time` is of an accepted state: later ones are trials
     /// from it (a solver with memory, such as the Navier–Stokes flow, commits it).
     fn settle(&mut self, _time: f64) {}
@@ -48,10 +49,14 @@ pub trait MobilitySolver {
     fn save(&self) -> Vec<SavedArray> {
         Vec::new()
     }
-    fn restore(&mut self, _arrays: &[SavedArray]) -> Result<(), String> {
+    fn restore(&mut self, _arrays: &[SavedArray]) -> Result<(), SolverError> {
         Ok(())
     }
 }
+
+/// Prefixes of the force and mobility solvers' arrays in a checkpoint.
+const FORCE: &str = "force.";
+const MOBILITY: &str = "mobility.";
 
 pub struct CoupledModel<F, M> {
     pub particles: Vec<Particle>,
@@ -93,20 +98,57 @@ impl<F: ForceSolver, M: MobilitySolver> CoupledModel<F, M> {
             })
             .collect()
     }
-}
 
-impl<F: ForceSolver, M: MobilitySolver> RateModel for CoupledModel<F, M> {
-    type Error = String;
-
-    fn evaluate(&mut self, time: f64, states: &[BodyState]) -> Result<Vec<Evaluation>, String> {
+    /// Puts the particles at `states`.
+    pub fn place(&mut self, states: &[BodyState]) {
         for (p, s) in self.particles.iter_mut().zip(states) {
             p.body.pose.center = s.center;
             p.body.pose.angle = s.angle;
         }
+    }
+
+    /// Both solvers' warm-start state as named global arrays (collective).
+    pub fn save(&self) -> Vec<SavedArray> {
+        let prefixed = |prefix: &str, arrays: Vec<SavedArray>| {
+            arrays
+                .into_iter()
+                .map(move |(n, a)| (format!("{prefix}{n}"), a))
+                .collect::<Vec<_>>()
+        };
+        let mut out = prefixed(FORCE, self.forces.save());
+        out.extend(prefixed(MOBILITY, self.mobility.save()));
+        out
+    }
+
+    /// Restores a checkpoint: the particles at `states`, each solver from its arrays of
+    /// `saved` (as [`CoupledModel::save`] named them).
+    pub fn restore(
+        &mut self,
+        states: &[BodyState],
+        saved: &[SavedArray],
+    ) -> Result<(), SolverError> {
+        let own = |prefix: &str| -> Vec<SavedArray> {
+            saved
+                .iter()
+                .filter_map(|(n, a)| n.strip_prefix(prefix).map(|n| (n.to_string(), a.clone())))
+                .collect()
+        };
+        self.forces.restore(&own(FORCE))?;
+        self.mobility.restore(&own(MOBILITY))?;
+        self.place(states);
+        Ok(())
+    }
+}
+
+impl<F: ForceSolver, M: MobilitySolver> RateModel for CoupledModel<F, M> {
+    type Error = ModelError;
+
+    fn evaluate(&mut self, time: f64, states: &[BodyState]) -> Result<Vec<Evaluation>, ModelError> {
+        self.place(states);
         let dep = self
             .forces
             .forces(&self.particles)
-            .map_err(|e| format!("t = {time:e} s: {e}"))?;
+            .map_err(|source| ModelError::Forces { time, source })?;
         let rep = match &self.repulsion {
             Some(r) => r.loads(&self.particles, self.width, self.height),
             None => vec![([0.0; 2], 0.0); self.particles.len()],
@@ -127,15 +169,13 @@ impl<F: ForceSolver, M: MobilitySolver> RateModel for CoupledModel<F, M> {
             .collect();
         for (k, (f, t)) in loads.iter().enumerate() {
             if !(f[0].is_finite() && f[1].is_finite() && t.is_finite()) {
-                return Err(format!(
-                    "t = {time:e} s: non-finite force or torque on particle {k}"
-                ));
+                return Err(ModelError::NonFiniteLoad { time, particle: k });
             }
         }
         let vel = self
             .mobility
             .velocities(time, &self.particles, &loads)
-            .map_err(|e| format!("t = {time:e} s: hydrodynamics: {e}"))?;
+            .map_err(|source| ModelError::Mobility { time, source })?;
         self.evaluations += 1;
         vel.iter()
             .zip(&loads)
@@ -149,9 +189,7 @@ impl<F: ForceSolver, M: MobilitySolver> RateModel for CoupledModel<F, M> {
                         torque: *t,
                     })
                 } else {
-                    Err(format!(
-                        "t = {time:e} s: non-finite velocity of particle {k}"
-                    ))
+                    Err(ModelError::NonFiniteVelocity { time, particle: k })
                 }
             })
             .collect()

@@ -4,6 +4,7 @@
 //! solution is kept for the field outputs.
 
 use super::coupled::{ForceSolver, SavedArray};
+use super::error::SolverError;
 use crate::geometry::Vec2;
 use crate::grid::SlabGrid;
 use crate::physics::electrostatics::{
@@ -82,8 +83,8 @@ impl<'c> ElectricForces<'c> {
 }
 
 impl ForceSolver for ElectricForces<'_> {
-    fn forces(&mut self, particles: &[Particle]) -> Result<Vec<(Vec2, f64)>, String> {
-        let sol = self.solve(particles).map_err(|e| e.to_string())?;
+    fn forces(&mut self, particles: &[Particle]) -> Result<Vec<(Vec2, f64)>, SolverError> {
+        let sol = self.solve(particles)?;
         Ok(sol
             .forces
             .iter()
@@ -102,18 +103,20 @@ impl ForceSolver for ElectricForces<'_> {
         }
     }
 
-    fn restore(&mut self, arrays: &[SavedArray]) -> Result<(), String> {
+    fn restore(&mut self, arrays: &[SavedArray]) -> Result<(), SolverError> {
         let get = |n: &str| arrays.iter().find(|(k, _)| k == n).map(|(_, a)| a.clone());
         match (get("counts"), get("q"), get("phi")) {
             (Some(c), Some(q), Some(phi)) => self
                 .solver
                 .restore_warm_state(self.comm, c.iter().map(|&v| v as usize).collect(), q, &phi)
-                .map_err(|e| e.to_string()),
+                .map_err(SolverError::from),
             (None, None, None) => {
                 self.solver.reset();
                 Ok(())
             }
-            _ => Err("checkpoint holds an incomplete electric warm state".into()),
+            _ => Err(SolverError::WarmState(
+                "checkpoint holds an incomplete electric warm state".into(),
+            )),
         }
     }
 }

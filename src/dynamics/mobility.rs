@@ -1,29 +1,73 @@
 //! The rigid-body flow solver as the time stepper's [`MobilitySolver`]: one warm-started
 //! constraint solve per evaluation, steady Stokes or (Navier–Stokes mode, [`InertialFlow`])
 //! one unsteady step from the committed flow; the stepper's accepted evaluations are
-//! committed, and its next step is capped by the advective CFL bound of the committed flow. A solve that does not converge stops the run (its
-//! residual and iteration count are in the message). The last solution is kept for the
-//! field outputs.
+//! committed, and its next step is capped by the advective CFL bound of the committed flow.
+//! A solve that does not converge stops the run (its residual and iteration count are in the
+//! message). The last solution is kept for the field outputs.
+//!
+//! Which of the two a run uses is decided in one place, [`FluidChoice::decide`], from the
+//! scene's `[fluid] model` and the particle Reynolds number of the first evaluation (steady
+//! Stokes in every mode); [`FluidMobility::choose`] applies it, and a restart takes the mode
+//! of its checkpoint.
 
 use super::coupled::{MobilitySolver, SavedArray};
 use super::electric_forces::SolveCost;
+use super::error::SolverError;
 use crate::geometry::Vec2;
 use crate::grid::SlabGrid;
 use crate::physics::hydrodynamics::inertial::InertialFlow;
 use crate::physics::hydrodynamics::{HydroError, HydroOptions, HydroSolver, RigidSolution};
-use crate::physics::{FluidParams, Particle};
+use crate::physics::{FluidModel, FluidParams, Particle};
 use decomposition::Comm;
 
-/// Advective Courant bound of a Navier–Stokes run when the scene gives none.
-pub const DEFAULT_CFL: f64 = 0.5;
+/// Particle Reynolds number above which `model = "auto"` runs Navier–Stokes (DESIGN §1).
+pub const STOKES_LIMIT: f64 = 1e-2;
+
+/// The fluid model a run uses.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FluidChoice {
+    Stokes,
+    NavierStokes,
+}
+
+impl FluidChoice {
+    /// The choice for the scene's `model` given the particle Reynolds number `re` of the
+    /// first (steady Stokes) evaluation, and the log line that says so.
+    pub fn decide(model: FluidModel, re: f64) -> (Self, String) {
+        match model {
+            FluidModel::Stokes => (
+                Self::Stokes,
+                format!("fluid model: Stokes (particle Reynolds number {re:.1e})"),
+            ),
+            FluidModel::NavierStokes => (
+                Self::NavierStokes,
+                format!("fluid model: Navier–Stokes (particle Reynolds number {re:.1e})"),
+            ),
+            FluidModel::Auto if re < STOKES_LIMIT => (
+                Self::Stokes,
+                format!(
+                    "fluid model: Stokes (auto: particle Reynolds number {re:.1e} < {STOKES_LIMIT:e})"
+                ),
+            ),
+            FluidModel::Auto => (
+                Self::NavierStokes,
+                format!(
+                    "fluid model: Navier–Stokes (auto: particle Reynolds number {re:.2e} ≥ {STOKES_LIMIT:e})"
+                ),
+            ),
+        }
+    }
+}
 
 pub struct FluidMobility<'c> {
     comm: &'c Comm,
     slab: SlabGrid,
     fluid: FluidParams,
     solver: HydroSolver,
-    /// The Navier–Stokes flow and its advective Courant bound; `None` in Stokes mode.
-    inertia: Option<(InertialFlow, f64)>,
+    /// Advective Courant bound `max|u| Δt/h` of Navier–Stokes mode.
+    cfl: f64,
+    /// The Navier–Stokes flow; `None` in Stokes mode.
+    inertia: Option<InertialFlow>,
     /// The most recent solution (u, v, p, iterations).
     pub last: Option<RigidSolution>,
     /// Cost of every solve so far: constraint iterations, inner Stokes iterations.
@@ -31,18 +75,21 @@ pub struct FluidMobility<'c> {
 }
 
 impl<'c> FluidMobility<'c> {
-    /// Steady Stokes mode.
+    /// Steady Stokes mode until [`FluidMobility::choose`] or a restore says otherwise; `cfl`
+    /// bounds the steps of Navier–Stokes mode.
     pub fn new(
         comm: &'c Comm,
         slab: &SlabGrid,
         fluid: &FluidParams,
         opts: HydroOptions,
+        cfl: f64,
     ) -> Result<Self, HydroError> {
         Ok(Self {
             comm,
             slab: slab.clone(),
             fluid: *fluid,
             solver: HydroSolver::new(slab, fluid, opts)?,
+            cfl,
             inertia: None,
             last: None,
             cost: SolveCost::default(),
@@ -54,18 +101,19 @@ impl<'c> FluidMobility<'c> {
         self.inertia.is_some()
     }
 
-    /// Switches to Navier–Stokes mode with Courant bound `cfl`: the flow starts from the last
-    /// solution (the steady Stokes flow at `time`), or from the first evaluation when there
-    /// is none yet. Nothing changes when already inertial.
-    pub fn start_inertia(&mut self, time: f64, cfl: f64) {
-        if self.inertia.is_some() {
-            return;
+    /// Applies [`FluidChoice::decide`] for `model` at the particle Reynolds number `re` of the
+    /// evaluation just made at `time`; returns the log line. Navier–Stokes mode starts from
+    /// that evaluation's (steady Stokes) flow.
+    pub fn choose(&mut self, model: FluidModel, re: f64, time: f64) -> String {
+        let (choice, line) = FluidChoice::decide(model, re);
+        if choice == FluidChoice::NavierStokes && self.inertia.is_none() {
+            let mut flow = InertialFlow::new(&self.slab, &self.fluid);
+            if let Some(last) = &self.last {
+                flow.seed(time, &last.u, &last.v);
+            }
+            self.inertia = Some(flow);
         }
-        let mut flow = InertialFlow::new(&self.slab, &self.fluid);
-        if let Some(last) = &self.last {
-            flow.seed(time, &last.u, &last.v);
-        }
-        self.inertia = Some((flow, cfl));
+        line
     }
 
     /// Evaluation at `time`: steady Stokes, or one Navier–Stokes step from the committed flow.
@@ -74,12 +122,11 @@ impl<'c> FluidMobility<'c> {
         time: f64,
         particles: &[Particle],
         loads: &[(Vec2, f64)],
-    ) -> Result<&RigidSolution, String> {
+    ) -> Result<&RigidSolution, SolverError> {
         let sol = match &mut self.inertia {
-            Some((flow, _)) => flow.solve(self.comm, &mut self.solver, time, particles, loads),
+            Some(flow) => flow.solve(self.comm, &mut self.solver, time, particles, loads),
             None => self.solver.solve(self.comm, particles, loads),
-        }
-        .map_err(|e| e.to_string())?;
+        }?;
         self.keep(sol)
     }
 
@@ -88,26 +135,23 @@ impl<'c> FluidMobility<'c> {
         &mut self,
         particles: &[Particle],
         loads: &[(Vec2, f64)],
-    ) -> Result<&RigidSolution, String> {
-        let sol = self
-            .solver
-            .solve(self.comm, particles, loads)
-            .map_err(|e| e.to_string())?;
+    ) -> Result<&RigidSolution, SolverError> {
+        let sol = self.solver.solve(self.comm, particles, loads)?;
         self.keep(sol)
     }
 
     /// Keeps a converged solution (and counts its cost); a solve that did not converge is an
     /// error.
-    fn keep(&mut self, sol: RigidSolution) -> Result<&RigidSolution, String> {
+    fn keep(&mut self, sol: RigidSolution) -> Result<&RigidSolution, SolverError> {
         self.cost.seconds += sol.wall_time;
         self.cost.solves += 1;
         self.cost.iterations += sol.iterations;
         self.cost.inner_iterations += sol.stokes_iterations;
         if !sol.converged {
-            return Err(format!(
-                "the rigid-body constraint solve did not converge: relative residual {:e} after {} iterations",
-                sol.residual, sol.iterations
-            ));
+            return Err(SolverError::NotConverged {
+                residual: sol.residual,
+                iterations: sol.iterations,
+            });
         }
         Ok(self.last.insert(sol))
     }
@@ -119,7 +163,7 @@ impl MobilitySolver for FluidMobility<'_> {
         time: f64,
         particles: &[Particle],
         loads: &[(Vec2, f64)],
-    ) -> Result<Vec<(Vec2, f64)>, String> {
+    ) -> Result<Vec<(Vec2, f64)>, SolverError> {
         let sol = self.evaluate(time, particles, loads)?;
         Ok(sol
             .velocities
@@ -130,20 +174,20 @@ impl MobilitySolver for FluidMobility<'_> {
     }
 
     fn settle(&mut self, time: f64) {
-        if let Some((flow, _)) = &mut self.inertia {
+        if let Some(flow) = &mut self.inertia {
             flow.commit(time);
         }
     }
 
     fn step_limit(&self) -> f64 {
-        self.inertia.as_ref().map_or(f64::INFINITY, |(flow, cfl)| {
-            flow.stable_step(self.comm, *cfl)
-        })
+        self.inertia
+            .as_ref()
+            .map_or(f64::INFINITY, |flow| flow.stable_step(self.comm, self.cfl))
     }
 
     fn save(&self) -> Vec<SavedArray> {
         let mut out = vec![("warm".into(), self.solver.warm_start().to_vec())];
-        if let Some((flow, _)) = &self.inertia {
+        if let Some(flow) = &self.inertia {
             out.extend(
                 flow.save(self.comm)
                     .into_iter()
@@ -154,9 +198,8 @@ impl MobilitySolver for FluidMobility<'_> {
     }
 
     /// Restores the warm start and, when the checkpoint holds one, the Navier–Stokes flow
-    /// (which switches an `auto` run that had become inertial back to Navier–Stokes; the
-    /// Courant bound is the one set by [`FluidMobility::start_inertia`], else 0.5).
-    fn restore(&mut self, arrays: &[SavedArray]) -> Result<(), String> {
+    /// (which puts a run that was in Navier–Stokes mode back in it).
+    fn restore(&mut self, arrays: &[SavedArray]) -> Result<(), SolverError> {
         let warm = arrays
             .iter()
             .find(|(n, _)| n == "warm")
@@ -168,11 +211,10 @@ impl MobilitySolver for FluidMobility<'_> {
             .filter_map(|(n, a)| n.strip_prefix("flow.").map(|s| (s.to_string(), a.clone())))
             .collect();
         if !flow.is_empty() {
-            let cfl = self.inertia.as_ref().map_or(DEFAULT_CFL, |(_, c)| *c);
             let mut state = InertialFlow::new(&self.slab, &self.fluid);
             let like = self.solver.zeros();
             state.restore(&flow, (&like.u, &like.v))?;
-            self.inertia = Some((state, cfl));
+            self.inertia = Some(state);
         }
         Ok(())
     }

@@ -7,6 +7,9 @@
 
 pub mod coupled;
 pub mod electric_forces;
+pub mod error;
 pub mod mobility;
 pub mod stepper;
 pub mod time_loop;
+
+pub use error::{ModelError, RunError, SolverError};

@@ -77,9 +77,10 @@ pub struct Step {
 #[derive(Debug, Clone)]
 pub struct Heun {
     pub control: StepControl,
-    pub dt: f64,
+    /// The next step's proposed size.
+    dt: f64,
     /// f(y_n), reused as the first stage.
-    pub current: Option<Vec<Evaluation>>,
+    current: Option<Vec<Evaluation>>,
 }
 
 fn advance(states: &[BodyState], rates: &[Evaluation], dt: f64) -> Vec<BodyState> {
@@ -107,6 +108,19 @@ impl Heun {
             dt: control.max_step,
             current: None,
         }
+    }
+
+    /// The size proposed for the next step, s (a checkpoint keeps it).
+    pub fn next_step(&self) -> f64 {
+        self.dt
+    }
+
+    /// Continues from a checkpoint: `current` is the evaluation at the checkpoint's state
+    /// (the next step's first stage, not recomputed) and `next_step` the proposed step, so
+    /// the steps repeat those of the run that wrote it bit for bit.
+    pub fn resume(&mut self, current: Vec<Evaluation>, next_step: f64) {
+        self.current = Some(current);
+        self.dt = next_step;
     }
 
     /// Largest dt the displacement and rotation bounds allow for `rates`.

@@ -8,6 +8,7 @@
 //! the uninterrupted one bit for bit.
 
 use super::coupled::{CoupledModel, ForceSolver, MobilitySolver, SavedArray};
+use super::error::{ModelError, RunError};
 use super::stepper::{BodyState, Evaluation, Heun, StepError};
 use crate::io::checkpoint::{fingerprint, Checkpoint, Header};
 use crate::io::trajectory;
@@ -86,12 +87,26 @@ fn unflatten(states: &[f64], evals: &[f64]) -> (Vec<BodyState>, Vec<Evaluation>)
 }
 
 /// What the ranks other than 0 report when rank 0's file I/O failed ([`Comm::agree`]).
-fn rank0_failed() -> String {
-    "rank 0 could not write the run's files (its message says why)".into()
+fn rank0_failed() -> RunError {
+    RunError::OtherRank
+}
+
+impl From<StepError<ModelError>> for RunError {
+    fn from(e: StepError<ModelError>) -> Self {
+        match e {
+            StepError::Model(m) => Self::Model(m),
+            StepError::NonFinite { time } => Self::NonFinite { time },
+            StepError::StepTooSmall { time, dt } => Self::StepTooSmall { time, dt },
+        }
+    }
 }
 
 /// Checks a checkpoint's contents against the scene before anything is restored.
-fn check_restart(ck: &Checkpoint, particles: usize, cfg: &RunConfig) -> Result<(), String> {
+fn check_restart(ck: &Checkpoint, particles: usize, cfg: &RunConfig) -> Result<(), RunError> {
+    check_restart_text(ck, particles, cfg).map_err(RunError::Restart)
+}
+
+fn check_restart_text(ck: &Checkpoint, particles: usize, cfg: &RunConfig) -> Result<(), String> {
     let h = &ck.header;
     let len = |n: &str| ck.array(n).map(<[f64]>::len);
     if len("states") != Some(3 * particles) || len("current") != Some(6 * particles) {
@@ -145,29 +160,19 @@ fn write_checkpoint<F: ForceSolver, M: MobilitySolver>(
     cfg: &RunConfig,
     scene: &str,
     at: Position,
-) -> Result<(), String> {
+) -> Result<(), RunError> {
     let evals = stepper.current(model, at.t, states)?.to_vec();
-    let force_state = model.forces.save();
-    let mobility_state = model.mobility.save();
+    let solver_state = model.save();
     let written = if comm.is_root() {
         let mut arrays: Vec<SavedArray> = vec![
             ("states".into(), flatten_states(states)),
             ("current".into(), flatten_evals(&evals)),
         ];
-        arrays.extend(
-            force_state
-                .into_iter()
-                .map(|(n, a)| (format!("force.{n}"), a)),
-        );
-        arrays.extend(
-            mobility_state
-                .into_iter()
-                .map(|(n, a)| (format!("mobility.{n}"), a)),
-        );
+        arrays.extend(solver_state);
         let header = Header {
             time: at.t,
             step: at.step,
-            next_dt: stepper.dt,
+            next_dt: stepper.next_step(),
             next_output: at.k_out,
             next_checkpoint: at.k_ck,
             scene: scene.to_string(),
@@ -179,7 +184,7 @@ fn write_checkpoint<F: ForceSolver, M: MobilitySolver>(
         }
         .write(&cfg.dir)
         .map(|_| ())
-        .map_err(|e| e.to_string())
+        .map_err(RunError::from)
     } else {
         Ok(())
     };
@@ -192,9 +197,12 @@ fn past_outputs(
     comm: &Comm,
     traj: &std::path::Path,
     particles: usize,
-) -> Result<Vec<trajectory::Output>, String> {
+) -> Result<Vec<trajectory::Output>, RunError> {
     let local = if comm.is_root() && traj.exists() {
-        std::fs::read_to_string(traj).map_err(|e| format!("{}: {e}", traj.display()))
+        std::fs::read_to_string(traj).map_err(|source| RunError::File {
+            path: traj.to_path_buf(),
+            source,
+        })
     } else {
         Ok(String::new())
     };
@@ -203,14 +211,18 @@ fn past_outputs(
     if text.is_empty() {
         return Ok(Vec::new());
     }
-    let past = trajectory::parse(&String::from_utf8_lossy(&text))
-        .map_err(|e| format!("{} (rebuilding the run's history): {e}", traj.display()))?;
+    let past = trajectory::parse(&String::from_utf8_lossy(&text)).map_err(|e| {
+        RunError::History(format!(
+            "{} (rebuilding the run's history): {e}",
+            traj.display()
+        ))
+    })?;
     match past.first() {
-        Some((_, s, _)) if s.len() != particles => Err(format!(
+        Some((_, s, _)) if s.len() != particles => Err(RunError::History(format!(
             "{}: rows for {} particles, the scene has {particles}",
             traj.display(),
             s.len()
-        )),
+        ))),
         _ => Ok(past),
     }
 }
@@ -229,12 +241,15 @@ pub fn march<F: ForceSolver, M: MobilitySolver>(
         &[BodyState],
         &[Evaluation],
         &CoupledModel<F, M>,
-    ) -> Result<(), String>,
+    ) -> Result<(), Box<dyn std::error::Error + Send + Sync>>,
     mut progress: impl FnMut(f64),
-) -> Result<RunSummary, String> {
+) -> Result<RunSummary, RunError> {
     let traj = cfg.dir.join("trajectories.csv");
     let scene = fingerprint(&cfg.scene_text);
-    let io = |e: std::io::Error| format!("{}: {e}", traj.display());
+    let io = |source: std::io::Error| RunError::File {
+        path: traj.clone(),
+        source,
+    };
     let mut states = model.states();
     let (mut t, mut step, mut k_out, mut k_ck);
     let mut summary = RunSummary {
@@ -252,23 +267,14 @@ pub fn march<F: ForceSolver, M: MobilitySolver>(
             check_restart(ck, model.particles.len(), cfg)?;
             let (s, e) = unflatten(ck.array("states").unwrap(), ck.array("current").unwrap());
             states = s;
-            let saved = |prefix: &str| -> Vec<SavedArray> {
-                h.arrays
-                    .iter()
-                    .zip(&ck.arrays)
-                    .filter_map(|((n, _), a)| {
-                        n.strip_prefix(prefix).map(|n| (n.to_string(), a.clone()))
-                    })
-                    .collect()
-            };
-            model.forces.restore(&saved("force."))?;
-            model.mobility.restore(&saved("mobility."))?;
-            for (p, s) in model.particles.iter_mut().zip(&states) {
-                p.body.pose.center = s.center;
-                p.body.pose.angle = s.angle;
-            }
-            stepper.current = Some(e);
-            stepper.dt = h.next_dt;
+            let saved: Vec<SavedArray> = h
+                .arrays
+                .iter()
+                .zip(&ck.arrays)
+                .map(|((n, _), a)| (n.clone(), a.clone()))
+                .collect();
+            model.restore(&states, &saved)?;
+            stepper.resume(e, h.next_dt);
             (t, step, k_out, k_ck) = (h.time, h.step, h.next_output, h.next_checkpoint);
             let cut = if comm.is_root() {
                 trajectory::truncate_after(&traj, t).map_err(io)
@@ -298,7 +304,7 @@ pub fn march<F: ForceSolver, M: MobilitySolver>(
                 Ok(())
             };
             comm.agree(rows, rank0_failed)?;
-            on_output(t, &states, &evals, model)?;
+            on_output(t, &states, &evals, model).map_err(RunError::Output)?;
             summary.history.push((t, states.clone(), evals));
             k_out += 1;
         }
@@ -321,13 +327,7 @@ pub fn march<F: ForceSolver, M: MobilitySolver>(
         if let Some(every) = cfg.checkpoint_every {
             target = target.min(k_ck as f64 * every);
         }
-        let s = stepper.step(model, t, &mut states, target - t).map_err(|e| match e {
-            StepError::Model(m) => m,
-            StepError::NonFinite { time } => format!("t = {time:e} s: the step's error estimate is not finite (velocities blew up)"),
-            StepError::StepTooSmall { time, dt } => {
-                format!("t = {time:e} s: the time step fell to {dt:e} s, below the minimum; the particle motion is too stiff for [time] settings")
-            }
-        })?;
+        let s = stepper.step(model, t, &mut states, target - t)?;
         t = if s.dt == target - t { target } else { t + s.dt };
         step += 1;
         summary.rejected += s.rejected;

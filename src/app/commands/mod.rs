@@ -1,6 +1,7 @@
 //! What the subcommands compute, below the command-line parsing: each takes a validated
 //! scene and the communicator and does its work collectively; rank 0 prints.
 
+pub mod check;
 pub mod forces;
 pub mod simulate;
 pub mod velocities;
@@ -14,7 +15,6 @@ use crate::io::{plot_cell_field, Arrow, FieldPlot, Outline};
 use crate::physics::electrostatics::{ElectricOptions, ElectricSolution};
 use crate::physics::hydrodynamics::HydroOptions;
 use crate::physics::repulsion::Repulsion;
-use crate::physics::FluidModel;
 use crate::scene::{Scene, MIN_COLUMNS_PER_RANK};
 use decomposition::{Comm, DecompositionError};
 
@@ -66,10 +66,13 @@ pub fn coupled_model<'c>(
         scene.fluid,
         electric_options(scene),
     )?;
-    let mut mobility = FluidMobility::new(comm, slab, &scene.fluid, hydro_options(scene))?;
-    if scene.fluid.model == FluidModel::NavierStokes {
-        mobility.start_inertia(0.0, scene.time.cfl);
-    }
+    let mobility = FluidMobility::new(
+        comm,
+        slab,
+        &scene.fluid,
+        hydro_options(scene),
+        scene.time.cfl,
+    )?;
     let g = &scene.grid;
     Ok(CoupledModel::new(
         scene.particles.clone(),
@@ -93,34 +96,6 @@ pub fn reynolds_number(scene: &Scene, evals: &[Evaluation]) -> f64 {
                 / f.viscosity
         })
         .fold(0.0, f64::max)
-}
-
-/// Particle Reynolds number above which `model = "auto"` runs Navier–Stokes (DESIGN §1).
-pub const STOKES_LIMIT: f64 = 1e-2;
-
-/// Whether the scene runs with fluid inertia, given the particle Reynolds number `re` of its
-/// first (steady Stokes) evaluation, and the line that says so in the log.
-pub fn fluid_model(scene: &Scene, re: f64) -> (bool, String) {
-    match scene.fluid.model {
-        FluidModel::Stokes => (
-            false,
-            format!("fluid model: Stokes (particle Reynolds number {re:.1e})"),
-        ),
-        FluidModel::NavierStokes => (
-            true,
-            format!("fluid model: Navier–Stokes (particle Reynolds number {re:.1e})"),
-        ),
-        FluidModel::Auto if re < STOKES_LIMIT => (
-            false,
-            format!("fluid model: Stokes (auto: particle Reynolds number {re:.1e} < {STOKES_LIMIT:e})"),
-        ),
-        FluidModel::Auto => (
-            true,
-            format!(
-                "fluid model: Navier–Stokes (auto: particle Reynolds number {re:.2e} ≥ {STOKES_LIMIT:e})"
-            ),
-        ),
-    }
 }
 
 /// |E| with the particle outlines and every fourth marker's Maxwell-stress traction

@@ -9,7 +9,7 @@
 //! Checkpoints every `checkpoint_every`; at the end a summary, a pair-angle plot and a
 //! trajectory plot.
 
-use super::{coupled_model, draw_field, fluid_model, reynolds_number, slab_grid, Error};
+use super::{coupled_model, draw_field, reynolds_number, slab_grid, Error};
 use crate::app::log::Log;
 use crate::app::phases::PhaseClock;
 use crate::app::summary;
@@ -112,11 +112,8 @@ pub fn simulate(
         // `auto`, and a Navier–Stokes run starts from its flow.
         let states = model.states();
         let evals = stepper.current(&mut model, 0.0, &states)?.to_vec();
-        let (inertial, line) = fluid_model(scene, reynolds_number(scene, &evals));
-        if inertial {
-            model.mobility.start_inertia(0.0, scene.time.cfl);
-        }
-        log.info(line);
+        let re = reynolds_number(scene, &evals);
+        log.info(model.mobility.choose(scene.fluid.model, re, 0.0));
     }
     let progress = log.progress(scene.time.end);
     let dog = watchdog.map(|limit| Watchdog::start(limit, comm.rank()));
@@ -151,8 +148,7 @@ pub fn simulate(
             let step = index as u64;
             let t_out = std::time::Instant::now();
             if let Some(series) = series.as_mut() {
-                write_snapshot(comm, series, t, step, states, evals, model)
-                    .map_err(|e| e.to_string())?;
+                write_snapshot(comm, series, t, step, states, evals, model)?;
             }
             if scene.output.png {
                 draw_snapshot(
@@ -161,8 +157,7 @@ pub fn simulate(
                     &dir.join(format!("snapshot_{index:06}.png")),
                     t,
                     model,
-                )
-                .map_err(|e| e.to_string())?;
+                )?;
             }
             clock.output += t_out.elapsed().as_secs_f64();
             let lap = clock.lap(comm, model.forces.cost, model.mobility.cost);

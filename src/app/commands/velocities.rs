@@ -2,7 +2,8 @@
 //! scene puts them — the electric solve and Maxwell-stress forces, the short-range repulsion
 //! and external loads, and the rigid-body Stokes solve for the velocities they drive.
 
-use super::{coupled_model, fluid_model, reynolds_number, slab_grid, Error};
+use super::{coupled_model, reynolds_number, slab_grid, Error};
+use crate::dynamics::mobility::FluidChoice;
 use crate::dynamics::stepper::{BodyState, RateModel};
 use crate::scene::Scene;
 use decomposition::Comm;
@@ -38,6 +39,42 @@ pub struct VelocitiesReport {
     pub wall_time_seconds: f64,
 }
 
+/// The table `depsim velocities` prints without `--json`: the grid and solves, then a row
+/// per particle (SI).
+impl std::fmt::Display for VelocitiesReport {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        writeln!(
+            f,
+            "grid {} x {}; {}; {} constraint / {} Stokes iterations, residual {:.1e}, {:.3} s",
+            self.cells[0],
+            self.cells[1],
+            self.fluid_model,
+            self.constraint_iterations,
+            self.stokes_iterations,
+            self.constraint_residual,
+            self.wall_time_seconds
+        )?;
+        writeln!(
+            f,
+            "particle  force_x (N/m)  force_y (N/m)  torque (N m/m)  vx (m/s)       vy (m/s)       omega (rad/s)"
+        )?;
+        for p in &self.particles {
+            writeln!(
+                f,
+                "{:8}  {:+.6e}  {:+.6e}  {:+.6e}   {:+.6e}  {:+.6e}  {:+.6e}",
+                p.index,
+                p.force[0],
+                p.force[1],
+                p.torque,
+                p.velocity[0],
+                p.velocity[1],
+                p.angular_velocity
+            )?;
+        }
+        Ok(())
+    }
+}
+
 pub fn velocities(scene: &Scene, comm: &Comm) -> Result<VelocitiesReport, Error> {
     let t0 = std::time::Instant::now();
     let slab = slab_grid(scene, comm)?;
@@ -45,8 +82,8 @@ pub fn velocities(scene: &Scene, comm: &Comm) -> Result<VelocitiesReport, Error>
     let states: Vec<BodyState> = model.states();
     let evals = model.evaluate(0.0, &states)?;
     let re = reynolds_number(scene, &evals);
-    let (inertial, mut fluid_model) = fluid_model(scene, re);
-    if inertial {
+    let (choice, mut fluid_model) = FluidChoice::decide(scene.fluid.model, re);
+    if choice == FluidChoice::NavierStokes {
         fluid_model += "; these are the velocities of the steady Stokes flow it starts from";
     }
     let el = model.forces.last.as_ref().expect("evaluated");

@@ -1,4 +1,5 @@
-//! The JSON report of `depsim forces` (SI units, keys spelled out).
+//! The report of `depsim forces`: JSON (SI units, keys spelled out) through serde, and a
+//! table through `Display`.
 
 use super::ElectricSolution;
 use crate::grid::Grid;
@@ -36,6 +37,37 @@ pub struct ForcesReport {
     pub poisson_iterations: usize,
     pub relative_residual: f64,
     pub wall_time_seconds: f64,
+}
+
+/// The table `depsim forces` prints without `--json`: the grid and solve, then a row per
+/// particle (N/m, N m/m).
+impl std::fmt::Display for ForcesReport {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let g = &self.grid;
+        writeln!(
+            f,
+            "grid {} x {}, h = {:.4} µm; {} interface / {} Poisson iterations, residual {:.1e}, {:.3} s",
+            g.cells[0],
+            g.cells[1],
+            g.spacing * 1e6,
+            self.interface_iterations,
+            self.poisson_iterations,
+            self.relative_residual,
+            self.wall_time_seconds
+        )?;
+        writeln!(
+            f,
+            "particle  force_x (N/m)  force_y (N/m)  torque (N m/m)  surface_x      surface_y"
+        )?;
+        for p in &self.particles {
+            writeln!(
+                f,
+                "{:8}  {:+.6e}  {:+.6e}  {:+.6e}   {:+.6e}  {:+.6e}",
+                p.index, p.force[0], p.force[1], p.torque, p.surface_force[0], p.surface_force[1]
+            )?;
+        }
+        Ok(())
+    }
 }
 
 impl ForcesReport {

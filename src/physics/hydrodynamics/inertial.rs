@@ -219,35 +219,39 @@ impl InertialFlow {
         &mut self,
         arrays: &[(String, Vec<f64>)],
         like: (&Field, &Field),
-    ) -> Result<(), String> {
+    ) -> Result<(), HydroError> {
         let get = |name: &str| {
             arrays
                 .iter()
                 .find(|(n, _)| n == name)
                 .map(|(_, a)| a.as_slice())
-                .ok_or_else(|| format!("checkpoint lacks the Navier–Stokes state `{name}`"))
+                .ok_or_else(|| {
+                    HydroError::Checkpoint(format!(
+                        "checkpoint lacks the Navier–Stokes state `{name}`"
+                    ))
+                })
         };
         let times = get(SAVED[0])?;
         if times.len() != 2 {
-            return Err(format!(
+            return Err(HydroError::Checkpoint(format!(
                 "checkpoint's Navier–Stokes `times` holds {} values, expected 2",
                 times.len()
-            ));
+            )));
         }
-        let field = |name: &str, like: &Field| -> Result<Field, String> {
+        let field = |name: &str, like: &Field| -> Result<Field, HydroError> {
             let a = get(name)?;
             let mut f = Field::zeros(like.layout().clone());
             let n = like.layout().nx * like.ny();
             if a.len() != n {
-                return Err(format!(
+                return Err(HydroError::Checkpoint(format!(
                     "checkpoint's Navier–Stokes `{name}` holds {} values, the grid needs {n}",
                     a.len()
-                ));
+                )));
             }
             f.set_owned_from_global(a);
             Ok(f)
         };
-        let flow = |t: f64, un: &str, vn: &str| -> Result<Option<Flow>, String> {
+        let flow = |t: f64, un: &str, vn: &str| -> Result<Option<Flow>, HydroError> {
             if t.is_nan() {
                 return Ok(None);
             }

@@ -51,6 +51,9 @@ pub enum HydroError {
     Viscosity(f64),
     #[error("hydrodynamics options: {0}")]
     Options(String),
+    /// A checkpoint's Navier–Stokes state that does not fit the grid.
+    #[error("{0}")]
+    Checkpoint(String),
     #[error(transparent)]
     Preconditioner(#[from] rigid::PreconditionerError),
 }

@@ -137,6 +137,29 @@ fn main() {
     });
     let sum = comm.ordered_sum(&noisy.column_sums(|v, _, _| v));
     let dot = comm.ordered_sum(&noisy.column_sums(|v, i, j| v * (i as f64 + 0.5 * j as f64)));
+    // Exact sums: every value on its own (no per-column parts), summed in whatever order
+    // the slab holds them, must still give the same bits on any rank count; and they must
+    // equal a single rank's exact sum of the gathered values.
+    let owned = noisy.owned_values();
+    let exact = comm.exact_sum(&owned);
+    let pairs: Vec<f64> = owned.iter().rev().flat_map(|&v| [v, -2.0 * v]).collect();
+    let exact2 = comm.exact_sums(&pairs, 2);
+    let mut single = decomposition::ExactSum::new();
+    single.add_all(&comm.all_gather_f64(&owned));
+    if exact.to_bits() != single.value().to_bits() || exact2[0].to_bits() != exact.to_bits() {
+        failures.push(format!(
+            "exact sums disagree: {exact} {} {}",
+            single.value(),
+            exact2[0]
+        ));
+    }
+    if exact2[1].to_bits() != (-2.0 * exact).to_bits() {
+        failures.push(format!(
+            "exact sum of −2v: {} != {}",
+            exact2[1],
+            -2.0 * exact
+        ));
+    }
     let local_max = noisy.owned_values().into_iter().fold(f64::MIN, f64::max);
     let max = comm.max(local_max);
     let keys: Vec<u64> = f.owned_x().map(|i| (nx - i) as u64).collect();
@@ -229,6 +252,13 @@ fn main() {
     let _ = comm.min(1.0);
     let after = comm.times();
     let d = after.since(&before);
+    let want_bytes = if comm.size() > 1 { 16 } else { 0 };
+    if d.bytes_sent != want_bytes {
+        failures.push(format!(
+            "two 8-byte reductions counted {} bytes",
+            d.bytes_sent
+        ));
+    }
     if d.calls != 2 || d.collective < 0.0 || d.halo != 0.0 || d.all_to_all != 0.0 {
         failures.push(format!("two collectives timed as {d:?}"));
     }
@@ -248,6 +278,7 @@ fn main() {
         println!("sum {:016x}", sum.to_bits());
         println!("dot {:016x}", dot.to_bits());
         println!("max {:016x}", max.to_bits());
+        println!("exact {:016x}", exact.to_bits());
         let bits: Vec<String> = keyed
             .iter()
             .map(|v| format!("{:016x}", v.to_bits()))

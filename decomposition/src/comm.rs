@@ -7,6 +7,7 @@
 //! contiguous and rank-ordered, so concatenating in rank order is the global order, and the
 //! result is bitwise identical for any number of ranks (and identical on all ranks).
 
+use crate::exact::{ExactSum, WORDS};
 use crate::DecompositionError;
 use mpi::collective::SystemOperation;
 use mpi::datatype::PartitionMut;
@@ -30,6 +31,10 @@ pub struct CommTimes {
     pub collective: f64,
     /// Number of timed calls.
     pub calls: u64,
+    /// Payload bytes this rank handed to MPI for other ranks: a message's length once per
+    /// destination (an all-gather's local part counts once per other rank, a reduction's
+    /// vector once). Transport overheads are not counted; on one rank it stays zero.
+    pub bytes_sent: u64,
 }
 
 impl CommTimes {
@@ -44,6 +49,7 @@ impl CommTimes {
             all_to_all: self.all_to_all - earlier.all_to_all,
             collective: self.collective - earlier.collective,
             calls: self.calls - earlier.calls,
+            bytes_sent: self.bytes_sent - earlier.bytes_sent,
         }
     }
 }
@@ -113,8 +119,9 @@ impl Comm {
         }
     }
 
-    /// Runs `f`, adding its wall time to the `kind` accumulator.
-    pub(crate) fn timed<T>(&self, kind: CommKind, f: impl FnOnce() -> T) -> T {
+    /// Runs `f`, adding its wall time to the `kind` accumulator and `bytes` (what this rank
+    /// sends to other ranks in the call) to the byte count.
+    pub(crate) fn timed<T>(&self, kind: CommKind, bytes: usize, f: impl FnOnce() -> T) -> T {
         let t0 = Instant::now();
         let out = f();
         let dt = t0.elapsed().as_secs_f64();
@@ -125,6 +132,9 @@ impl Comm {
             CommKind::Collective => t.collective += dt,
         }
         t.calls += 1;
+        if self.size > 1 {
+            t.bytes_sent += bytes as u64;
+        }
         self.times.set(t);
         out
     }
@@ -171,7 +181,7 @@ impl Comm {
     /// Global maximum (exact: max does not depend on order).
     pub fn max(&self, x: f64) -> f64 {
         let mut out = 0.0;
-        self.timed(CommKind::Collective, || {
+        self.timed(CommKind::Collective, 8, || {
             self.world
                 .all_reduce_into(&x, &mut out, SystemOperation::max())
         });
@@ -181,7 +191,7 @@ impl Comm {
     /// Global minimum (exact).
     pub fn min(&self, x: f64) -> f64 {
         let mut out = 0.0;
-        self.timed(CommKind::Collective, || {
+        self.timed(CommKind::Collective, 8, || {
             self.world
                 .all_reduce_into(&x, &mut out, SystemOperation::min())
         });
@@ -191,7 +201,7 @@ impl Comm {
     /// Global integer sum (exact).
     pub fn sum_u64(&self, x: u64) -> u64 {
         let mut out = 0u64;
-        self.timed(CommKind::Collective, || {
+        self.timed(CommKind::Collective, 8, || {
             self.world
                 .all_reduce_into(&x, &mut out, SystemOperation::sum())
         });
@@ -279,7 +289,13 @@ impl Comm {
         let (sd, rd) = (displs(send_counts), displs(recv_counts));
         let sp = mpi::datatype::Partition::new(send, &sc[..], &sd[..]);
         let mut rp = PartitionMut::new(&mut recv[..], &rc[..], &rd[..]);
-        self.timed(CommKind::AllToAll, || {
+        let sent: usize = send_counts
+            .iter()
+            .enumerate()
+            .filter(|&(r, _)| r != self.rank)
+            .map(|(_, &n)| 8 * n)
+            .sum();
+        self.timed(CommKind::AllToAll, sent, || {
             self.world.all_to_all_varcount_into(&sp, &mut rp)
         });
     }
@@ -293,7 +309,8 @@ impl Comm {
         if self.size == 1 {
             return local.to_vec();
         }
-        self.timed(CommKind::Collective, || self.gather_varcount(local))
+        let sent = std::mem::size_of_val(local) * (self.size - 1);
+        self.timed(CommKind::Collective, sent, || self.gather_varcount(local))
     }
 
     fn gather_varcount<T: Equivalence + Copy + Default>(&self, local: &[T]) -> Vec<T> {
@@ -341,6 +358,46 @@ impl Comm {
         sums
     }
 
+    /// Exact sum of every rank's `values`, rounded once to the nearest double: bitwise the
+    /// same for any rank count and any distribution of the terms over the ranks
+    /// ([`ExactSum`]). Communication: one integer reduction of 71 words.
+    pub fn exact_sum(&self, values: &[f64]) -> f64 {
+        self.exact_sums(values, 1)[0]
+    }
+
+    /// Component-wise [`Comm::exact_sum`] of `k`-tuples stored flat in `values`.
+    pub fn exact_sums(&self, values: &[f64], k: usize) -> Vec<f64> {
+        assert!(
+            k > 0 && values.len() % k == 0,
+            "values must hold whole {k}-tuples"
+        );
+        let mut acc = vec![ExactSum::new(); k];
+        for tuple in values.chunks_exact(k) {
+            for (a, &v) in acc.iter_mut().zip(tuple) {
+                a.add(v);
+            }
+        }
+        self.reduce_exact(&mut acc);
+        acc.iter().map(ExactSum::value).collect()
+    }
+
+    /// Replaces each accumulator by the sum of that accumulator over all ranks (exact, one
+    /// integer reduction of `71 · acc.len()` words).
+    pub fn reduce_exact(&self, acc: &mut [ExactSum]) {
+        if self.size == 1 || acc.is_empty() {
+            return;
+        }
+        let words: Vec<i64> = acc.iter().flat_map(|a| a.to_words()).collect();
+        let mut out = vec![0i64; words.len()];
+        self.timed(CommKind::Collective, 8 * words.len(), || {
+            self.world
+                .all_reduce_into(&words[..], &mut out[..], SystemOperation::sum())
+        });
+        for (a, w) in acc.iter_mut().zip(out.chunks_exact(WORDS)) {
+            *a = ExactSum::from_words(w);
+        }
+    }
+
     /// Sums of per-item values into `bins`, deterministic for any rank count: every rank
     /// contributes `(key, bin, values)` items (`k` values each); all items are ordered by
     /// `key` (unique across ranks, e.g. a global marker id) and added in that order.
@@ -375,7 +432,12 @@ impl Comm {
         if self.size == 1 {
             return bytes.to_vec();
         }
-        self.timed(CommKind::Collective, || {
+        let sent = if self.rank == root {
+            bytes.len() * (self.size - 1)
+        } else {
+            0
+        };
+        self.timed(CommKind::Collective, sent, || {
             self.broadcast_varcount(root, bytes)
         })
     }

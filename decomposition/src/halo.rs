@@ -118,7 +118,8 @@ fn exchange_pair(
         return;
     }
     let world = comm.raw();
-    comm.timed(CommKind::Halo, || {
+    let sent = 8 * (left.map_or(0, |_| to_left.len()) + right.map_or(0, |_| to_right.len()));
+    comm.timed(CommKind::Halo, sent, || {
         mpi::request::scope(|scope| {
             let r_left = left.map(|r| {
                 world

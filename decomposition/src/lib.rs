@@ -19,6 +19,7 @@
 
 mod comm;
 mod error;
+mod exact;
 mod field;
 mod halo;
 mod layout;
@@ -27,6 +28,7 @@ mod points;
 
 pub use comm::{Comm, CommTimes, Environment};
 pub use error::DecompositionError;
+pub use exact::ExactSum;
 pub use field::Field;
 pub use layout::{Layout, Side, Stagger};
 pub use partition::Partition;

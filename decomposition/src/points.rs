@@ -165,7 +165,16 @@ fn all_to_all<T: Equivalence + Copy + Default>(
     counts: &[Count],
     width: usize,
 ) -> Vec<T> {
-    comm.timed(CommKind::AllToAll, || exchange(comm, send, counts, width))
+    let me = comm.rank();
+    let sent: usize = counts
+        .iter()
+        .enumerate()
+        .filter(|&(r, _)| r != me)
+        .map(|(_, &c)| c as usize * width * std::mem::size_of::<T>())
+        .sum();
+    comm.timed(CommKind::AllToAll, sent, || {
+        exchange(comm, send, counts, width)
+    })
 }
 
 fn exchange<T: Equivalence + Copy + Default>(

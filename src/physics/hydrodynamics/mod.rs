@@ -74,8 +74,9 @@ pub struct HydroOptions {
     /// Relative tolerance of the constraint solve.
     pub rtol: f64,
     /// Relative tolerance of the inner Stokes solves: the tightest one asked for (at the start
-    /// of the constraint solve and for the final flow); later ones are relaxed up to 1e-3 as
-    /// the outer residual falls (inexact Krylov).
+    /// of the constraint solve and for the final flow); later ones are relaxed up to
+    /// `MAX_INNER_RTOL` (1e-6) as the outer residual falls (inexact Krylov). Only the
+    /// iterative `StokesMethod::Multigrid` uses it: the default Fourier solve is direct.
     pub stokes_rtol: f64,
     pub max_iterations: usize,
     /// Preconditioner Stokeslet blob size and log cut-off, grid cells.

@@ -258,7 +258,7 @@ def rigid_mode(p, m):
     return CoefficientFunction((-(y - cy), x - cx))
 
 
-def stokes_resistance(cfg, mesh, k):
+def stokes_resistance(cfg, mesh, k, crosscheck=True):
     """3N x 3N resistance matrix in SI (load = R (U, Omega)), and the traction cross-check.
 
     The pressure is fixed at one node instead of by a mean-value multiplier (a dense row
@@ -314,7 +314,7 @@ def stokes_resistance(cfg, mesh, k):
     F = np.zeros((3 * n, len(sols)))  # hydrodynamic force/torque on every body, per solution
     Ftr = np.zeros((3 * n, len(sols)))
     one = CoefficientFunction((1, 0, 0, 1), dims=(2, 2))
-    inds = [_edge_indicator(mesh, i) for i in range(n)]
+    inds = [_edge_indicator(mesh, i) for i in range(n)] if crosscheck else []
     for jj, gf in enumerate(sols):
         Kx.data = a.mat * gf.vec
         if rhss[jj] is not None:
@@ -323,7 +323,7 @@ def stokes_resistance(cfg, mesh, k):
             F[ii, jj] = -InnerProduct(datas[ii], Kx)
         uu, pp = gf.components[0], gf.components[1]
         tn = -((2 * Sym(Grad(uu)) - pp * one) * specialcf.normal(2))  # sigma n_body
-        for i in range(n):
+        for i in range(n if crosscheck else 0):
             cx, cy = ps[i]["center"]
             dxb = dx(element_boundary=True, definedon=mesh.Materials(f"ring{i}"), bonus_intorder=k)
             comps = (tn[0], tn[1], (x - cx) * tn[1] - (y - cy) * tn[0])
@@ -361,7 +361,7 @@ def _edge_indicator(mesh, i):
     return gf
 
 
-def electric(cfg, mesh, k):
+def electric(cfg, mesh, k, crosscheck=True):
     """DEP force (N/m) and torque (N m/m) on every particle: volume and boundary forms."""
     ps = cfg["particles"]
     n = len(ps)
@@ -413,6 +413,9 @@ def electric(cfg, mesh, k):
         Fy = -Integrate(Tg[1] * dxf, mesh)
         tq = -Integrate((-(y - cy) * Tg[0] + (x - cx) * Tg[1]) * dxf, mesh)
         vol.append([Fx * 1e6, Fy * 1e6, tq])
+        if not crosscheck:
+            bnd.append([math.nan] * 3)
+            continue
         nf = specialcf.normal(2)
         ind = _edge_indicator(mesh, i)
         Tn = -(T * nf)

@@ -1,7 +1,7 @@
 //! Rigid-body velocities against an independent body-fitted finite-element reference.
 //!
 //! `tests/data/fem_reference.json` holds velocities computed by `benchmarks/fem` (curved
-//! Taylor–Hood P6/P5 with NGSolve, estimated errors ≤ 4e-8; written by
+//! Taylor–Hood P6/P5 with NGSolve, estimated errors ≤ 6e-8; written by
 //! `benchmarks/fem/ci_data.py`) for DEP-driven pairs of circles and ellipses and for lone
 //! bodies driven by an external force or torque, each with the depsim scene of the same
 //! problem. This test runs `depsim velocities --json` on every scene at 256² and 512² and

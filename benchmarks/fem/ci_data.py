@@ -24,6 +24,9 @@ CASES = [
     ("reference/ellipse_pair.json", ["dep"]),
     ("reference/acceptance/acc03_circles1_t60_d3.50_s100-100.json", ["dep"]),
     ("reference/acceptance/acc16_ellipses_t60_d2.80_s100-100_o30-0.json", ["dep"]),
+    # the hardest of the set today: the smallest gap along the field, and tips face to face
+    ("reference/acceptance/acc06_circles2_t0_d2.30_s100-0.01.json", ["dep"]),
+    ("reference/acceptance/acc14_ellipses_t30_d3.50_s100-0.1_o30-30.json", ["dep"]),
 ]
 TARGETS = {
     "256": {"translation": 5e-3, "rotation": 1e-2, "lone": 1.6e-3},

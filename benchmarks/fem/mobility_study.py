@@ -5,7 +5,7 @@
 
 Runs the `fem_mobility` example (cargo build --release --example fem_mobility) and prints,
 per grid and option set, the error of every column of the nondimensional mobility
-D M D (D = diag(1, 1, 1/L) per body, L its largest semi-axis): max over rows of the error
+D M D (D = diag(1, 1, L) per body, L its largest semi-axis: U, Omega L per F, tau / L): max over rows of the error
 over the column's largest entry; and for one body the relative error of each diagonal entry.
 For a reference with a DEP case, also the errors (issue 14's metrics, compare.py) of the
 velocities M (F_dep, tau_dep) with the reference's own DEP loads: the hydrodynamic error of
@@ -27,7 +27,7 @@ def scale(cfg):
     d = []
     for p in cfg["particles"]:
         L = (max(p["semi_axes"]) if p["shape"] == "ellipse" else p["radius"]) * 1e-6
-        d += [1.0, 1.0, 1.0 / L]
+        d += [1.0, 1.0, L]
     return np.diag(d)
 
 
@@ -71,7 +71,7 @@ def main():
                         L = np.concatenate([[q["force"][0], q["force"][1], q["torque"]] for q in ref["cases"][ci]["load"]])
                         Y, Yr = (M @ L).reshape(n, 3), (Mref @ L).reshape(n, 3)
                         vmax = np.max(np.hypot(Yr[:, 0], Yr[:, 1]))
-                        Lmax = 1.0 / np.min(np.diag(D)[2::3])
+                        Lmax = np.max(np.diag(D)[2::3])
                         et = np.max(np.hypot(*(Y[:, :2] - Yr[:, :2]).T)) / vmax
                         er = np.max(np.abs(Y[:, 2] - Yr[:, 2])) / (vmax / Lmax)
                         extra = f"  DEP velocities: translation {et:.2e} rotation {er:.2e}"

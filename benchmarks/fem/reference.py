@@ -1,15 +1,17 @@
 """Compute a body-fitted FEM reference for one configuration and write it as JSON.
 
     python3 reference.py configs/lone_circle.json [more.json ...] [--out reference/]
-                         [--orders 3,4,5,6,7] [--fine-orders 5,6] [--quick]
+                         [--orders 3,4,5,6,7] [--fine-orders 5,6]
+    python3 reference.py --reestimate reference/NAME.json [...]
 
 For each configuration: a p-sweep on the base mesh (orders --orders) and on the uniformly
 refined mesh (--fine-orders).  The reported value is the one at the highest fine order on
-the refined mesh; its estimated error is the largest difference to its neighbours in the
-sweep (one order lower on the refined mesh, the two highest orders on the base mesh), an
-upper bound in practice since the sweep converges exponentially in p.  Every sweep entry is
-kept in the output.  Output format: README.md.  One thread (OMP_NUM_THREADS=1, no task
-manager); run under `nice`.
+the refined mesh; its estimated error is the largest difference to its two nearest
+neighbours in the sweep (one order lower on the refined mesh, the highest order on the base
+mesh), an upper bound in practice since the sweep converges exponentially in p.  Every
+sweep entry is kept in the output; `--reestimate` recomputes values and errors from the
+stored sweeps.  Output format: README.md.  One thread (OMP_NUM_THREADS=1, no task manager);
+run under `nice`.
 """
 
 import argparse
@@ -92,8 +94,19 @@ def reference(cfg, orders, fine_orders):
     for o in fine_orders:
         sweep.append(run_one(cfg, 1, o))
         print(f"  refined mesh, order {o}: {sweep[-1]['seconds_total']:.2f} s", file=sys.stderr)
+    return assemble(cfg, sweep)
+
+
+def assemble(cfg, sweep):
+    """The reference values (the last sweep entry: refined mesh, highest order) and their
+    estimated errors: the largest difference to its two nearest neighbours in the sweep, the
+    refined mesh one order lower and the base mesh at the highest order."""
+    for s_ in sweep:
+        if "resistance" not in s_:
+            s_["resistance"] = np.linalg.inv(np.asarray(s_["mobility"]))
+    base = [s_ for s_ in sweep if s_["refinements"] == 0]
     best = sweep[-1]
-    nbrs = [sweep[-2], sweep[len(orders) - 1], sweep[len(orders) - 2]]
+    nbrs = [sweep[-2], base[-1]]
 
     def est(key):
         return estimate(np.asarray(best[key]), [np.asarray(nb[key]) for nb in nbrs])
@@ -109,7 +122,7 @@ def reference(cfg, orders, fine_orders):
             "stokes": "Taylor-Hood P_k/P_{k-1}, curved (mesh.Curve(k)), forces from the variational residual",
             "electric": "H1 P_k, curved; Maxwell stress force and torque in volume form over a C2 cut-off ring",
             "reference_at": {"refinements": best["refinements"], "order": best["order"]},
-            "error_estimate": "max |best - x| over x in {refined mesh at order k-1, base mesh at orders k_max and k_max-1}",
+            "error_estimate": "max |best - x| over its two nearest neighbours in the sweep, x in {refined mesh at order k-1, base mesh at order k_max}",
         },
         "units": {
             "resistance": "rows (F_x N/m, F_y N/m, tau N m/m) per body; columns (U_x m/s, U_y m/s, Omega rad/s) per body",
@@ -121,7 +134,7 @@ def reference(cfg, orders, fine_orders):
         },
         "resistance": {"matrix": tolist(best["resistance"]), "error": tolist(est("resistance"))},
         "mobility": {"matrix": tolist(best["mobility"]), "error": tolist(est("mobility"))},
-        "resistance_traction_crosscheck": tolist(best["resistance_traction"]),
+        "resistance_traction_crosscheck": tolist(best["resistance_traction"]) if "resistance_traction" in best else None,
     }
     if needs_electric(cfg):
         dv, de = np.asarray(best["dep_volume"]), est("dep_volume")
@@ -178,6 +191,7 @@ def reference(cfg, orders, fine_orders):
         "mobility",
         "dep_volume",
         "dep_boundary",
+        "cutoff_widths",
         "velocities",
     ]
     res["sweep"] = [{k: (tolist(s[k]) if isinstance(s[k], np.ndarray) or isinstance(s[k], list) else s[k]) for k in keep if k in s} for s in sweep]
@@ -190,7 +204,22 @@ def main():
     ap.add_argument("--out", default=os.path.join(os.path.dirname(os.path.abspath(__file__)), "reference"))
     ap.add_argument("--orders", default="3,4,5,6,7")
     ap.add_argument("--fine-orders", default="5,6")
+    ap.add_argument("--reestimate", action="store_true", help="the arguments are reference files: recompute their values and errors from their stored sweeps")
     a = ap.parse_args()
+    if a.reestimate:
+        for path in a.configs:
+            old = json.load(open(path))
+            sweep = old["sweep"]
+            sweep[-1]["resistance_traction"] = old["resistance_traction_crosscheck"]
+            if "dep" in old:
+                sweep[-1]["cutoff_widths"] = old["dep"]["cutoff_widths"]
+            res = assemble(old["config"], sweep)
+            res["seconds"] = old["seconds"]
+            with open(path + ".tmp", "w") as fh:
+                json.dump(res, fh, indent=1)
+            os.replace(path + ".tmp", path)
+            print(f"re-estimated {path}", file=sys.stderr)
+        return
     femref.SetNumThreads(1)
     orders = [int(s) for s in a.orders.split(",")]
     fine = [int(s) for s in a.fine_orders.split(",")]

@@ -93,13 +93,11 @@ fn main() {
             num(&p["center"][1], "center") * UM + shift[1] * slab.grid.h,
         ];
         let angle = p["angle"].as_f64().unwrap_or(0.0).to_radians();
-        particles.push(Particle {
+        particles.push(Particle::new(
             shape,
-            pose: Pose::new(c, angle),
-            conductivity: fluid.conductivity,
-            external_force: [0.0; 2],
-            external_torque: 0.0,
-        });
+            Pose::new(c, angle),
+            fluid.conductivity,
+        ));
     }
     let n = particles.len();
     let mut solver = HydroSolver::new(&slab, &fluid, opts).expect("solver");

@@ -23,10 +23,8 @@
 //! 2.3e-3 at 512²; docs/hydrodynamics.md, "Accuracy against a body-fitted reference").
 //! Run it with `cargo test --release --test fem_reference -- --ignored --nocapture`.
 
-mod cli_common;
-
-use cli_common::{depsim, scratch, Bounded};
 use serde_json::Value;
+use testing::{depsim, scratch, Bounded};
 
 const DATA: &str = include_str!("data/fem_reference.json");
 

@@ -1,19 +1,22 @@
 //! Temporal convergence of the coupled run: the scene of `tests/dynamics_pairs.rs` (two
 //! similar circles at 45°, 64² cells, real solvers) to t = 0.2 s with fixed steps: the error
 //! tolerance and the displacement and rotation bounds are set so loose that `max_step` sets
-//! every step. With steps dt = 0.05, 0.025, 0.0125, 0.00625 s, Heun's method (second order)
-//! makes the difference of final positions between successive halvings shrink by a ratio
-//! 4 (1 + O(dt)).
+//! every step. Halving the step makes the difference of final positions between successive
+//! halvings shrink by a ratio 4 (1 + O(dt)) for the second-order schemes (Heun, Adams–Bashforth 2)
+//! and faster for Bogacki–Shampine 3(2).
 //!
-//! Measured (release, 1 rank): differences 6.31e-2, 1.74e-2, 4.37e-3 µm, ratios 3.63 and 3.98;
-//! at dt = 0.05 s a step moves the particles by more than a cell, hence the pre-asymptotic 3.63.
-//! Band asserted: 3 … 5.5 for both ratios (first order would give 2, third order 8); the
-//! sub-cell noise of the velocities (docs/dynamics.md) would show as a ratio falling away from
-//! 4 as dt shrinks. Cost: 4 runs, 124 coupled evaluations, 4 s.
+//! Measured (release, 1 rank; `cargo test --release --test dynamics_convergence`):
+//! - heun, dt = 0.05 … 0.00625 s: differences 6.07e-2, 1.47e-2, 4.22e-3 µm, ratios 4.12, 3.49;
+//! - adams, dt = 0.025 … 0.003125 s: 6.07e-3, 1.24e-3, 2.63e-4 µm, ratios 4.90, 4.73;
+//! - bogacki-shampine, dt = 0.05 s: 2.7e-3 µm, 22x below heun's.
+//!
+//! Band asserted: 3 … 5.5 (first order would give 2, third order 8); the sub-cell noise of
+//! the velocities (docs/dynamics.md, about 1e-4 µm here) would show as a ratio falling away
+//! from 4 as dt shrinks. Cost: 10 runs, about 280 coupled evaluations.
 
 use testing::Bounded;
 
-fn scene(dt: f64) -> String {
+fn scene(dt: f64, scheme: &str) -> String {
     format!(
         r#"
 [domain]
@@ -36,6 +39,7 @@ conductivity = 1e-5
 [time]
 end = 0.2
 max_step = {dt}
+scheme = "{scheme}"
 max_displacement = 100.0
 max_rotation = 90.0
 tolerance = 100.0
@@ -49,8 +53,8 @@ png = false
 }
 
 /// Final centres (µm) of both particles, and the number of steps taken.
-fn final_centres(dt: f64) -> (Vec<[f64; 2]>, String) {
-    let dir = testing::scratch(&format!("convergence-{dt}"), &scene(dt));
+fn final_centres(dt: f64, scheme: &str) -> (Vec<[f64; 2]>, String) {
+    let dir = testing::scratch(&format!("convergence-{scheme}-{dt}"), &scene(dt, scheme));
     let out = testing::depsim(1, &dir, &["run", "scene.toml"])
         .bounded_output()
         .unwrap();
@@ -74,14 +78,14 @@ fn final_centres(dt: f64) -> (Vec<[f64; 2]>, String) {
     (centres, log)
 }
 
-#[test]
-fn halving_the_step_quarters_the_change() {
-    let steps = [0.05, 0.025, 0.0125, 0.00625];
-    let runs: Vec<_> = steps.iter().map(|&dt| final_centres(dt)).collect();
-    for ((_, log), (dt, n)) in runs.iter().zip(steps.iter().zip([4, 8, 16, 32])) {
+/// Differences of the final centres between successive halvings of the step.
+fn differences(scheme: &str, steps: &[f64]) -> Vec<f64> {
+    let runs: Vec<_> = steps.iter().map(|&dt| final_centres(dt, scheme)).collect();
+    for (k, ((_, log), dt)) in runs.iter().zip(steps).enumerate() {
+        let n = (0.2 / dt).round() as usize;
         assert!(
             log.contains(&format!("{n} steps (0 rejected,")),
-            "dt = {dt}: max_step does not set the step: {log}"
+            "{scheme}, dt = {dt} (run {k}): max_step does not set the step: {log}"
         );
     }
     let diff = |a: &[[f64; 2]], b: &[[f64; 2]]| {
@@ -90,13 +94,37 @@ fn halving_the_step_quarters_the_change() {
             .map(|(p, q)| (p[0] - q[0]).hypot(p[1] - q[1]))
             .fold(0.0, f64::max)
     };
-    let d: Vec<f64> = runs.windows(2).map(|w| diff(&w[0].0, &w[1].0)).collect();
-    for k in 0..2 {
+    runs.windows(2).map(|w| diff(&w[0].0, &w[1].0)).collect()
+}
+
+/// Both ratios of successive differences in the second-order band.
+fn assert_second_order(scheme: &str, steps: &[f64], d: &[f64]) {
+    for k in 0..d.len() - 1 {
         let ratio = d[k] / d[k + 1];
         assert!(
             (3.0..=5.5).contains(&ratio),
-            "differences {d:?} µm: ratio {ratio:.3} at dt = {} s is not second order",
+            "{scheme}: differences {d:?} µm: ratio {ratio:.3} at dt = {} s is not second order",
             steps[k]
         );
     }
+}
+
+#[test]
+fn halving_the_step_quarters_the_change() {
+    let heun_steps = [0.05, 0.025, 0.0125, 0.00625];
+    let heun = differences("heun", &heun_steps);
+    assert_second_order("heun", &heun_steps, &heun);
+    // Adams' first step is Euler's, whose local O(dt²) error still dominates at 4 steps of
+    // 0.05 s (ratio 8.7 measured there), so its study starts at 0.025 s.
+    let adams_steps = [0.025, 0.0125, 0.00625, 0.003125];
+    let adams = differences("adams", &adams_steps);
+    assert_second_order("adams", &adams_steps, &adams);
+    // Bogacki–Shampine is third order: at dt = 0.05 s its change under halving is far below
+    // Heun's (measured 22x smaller; at smaller dt it meets the sub-cell noise of the rates,
+    // about 1e-4 µm, so no ratio is asserted).
+    let bs = differences("bogacki-shampine", &heun_steps[..2]);
+    assert!(
+        bs[0] < heun[0] / 4.0,
+        "bogacki-shampine: {bs:?} µm against heun's {heun:?} µm: not third order"
+    );
 }

@@ -6,7 +6,7 @@
 
 use decomposition::{Comm, Environment};
 use depsim::dynamics::coupled::{CoupledModel, ForceSolver, MobilitySolver};
-use depsim::dynamics::stepper::{Heun, StepControl};
+use depsim::dynamics::stepper::{Scheme, StepControl, Stepper};
 use depsim::dynamics::time_loop::{march, RunConfig, RunSummary};
 use depsim::dynamics::SolverError;
 use depsim::geometry::Vec2;
@@ -74,6 +74,7 @@ fn simulate(
     dir: &std::path::Path,
     end: f64,
     restart: Option<&Checkpoint>,
+    scheme: Scheme,
 ) -> RunSummary {
     std::fs::create_dir_all(dir).unwrap();
     let rep = Repulsion {
@@ -88,13 +89,14 @@ fn simulate(
         max_rotation: 0.05,
         tolerance: 1e-9,
     };
-    let mut stepper = Heun::new(control);
+    let mut stepper = Stepper::new(scheme, control);
     let cfg = RunConfig {
         end,
         output_every: 0.1,
         checkpoint_every: Some(0.5),
         dir: dir.to_path_buf(),
         scene_text: "multipole pair".into(),
+        land_on_outputs: true,
         stop: None,
     };
     march(
@@ -127,7 +129,9 @@ fn scratch(name: &str) -> std::path::PathBuf {
 fn run_loop_with_multipole_forces() {
     let env = Environment::init().unwrap();
     similar_pairs_chain_along_the_field_and_dissimilar_ones_across_it(env.comm());
-    restart_from_a_checkpoint_repeats_the_run_byte_for_byte(env.comm());
+    for scheme in [Scheme::Adams, Scheme::Heun, Scheme::BogackiShampine] {
+        restart_from_a_checkpoint_repeats_the_run_byte_for_byte(env.comm(), scheme);
+    }
 }
 
 fn similar_pairs_chain_along_the_field_and_dissimilar_ones_across_it(comm: &Comm) {
@@ -137,7 +141,7 @@ fn similar_pairs_chain_along_the_field_and_dissimilar_ones_across_it(comm: &Comm
         (1e-3, 1e-5, 90.0, 1.0),
     ] {
         let dir = scratch("chain");
-        let s = simulate(comm, pair(s1, s2), &dir, 5.0, None);
+        let s = simulate(comm, pair(s1, s2), &dir, 5.0, None, Scheme::Adams);
         let first = pair_angle(&s, 1) - 45.0;
         let last = pair_angle(&s, s.history.len() - 1);
         assert!(first * sense > 0.0, "σ = ({s1}, {s2}): first turn {first}°");
@@ -154,11 +158,11 @@ fn similar_pairs_chain_along_the_field_and_dissimilar_ones_across_it(comm: &Comm
     }
 }
 
-fn restart_from_a_checkpoint_repeats_the_run_byte_for_byte(comm: &Comm) {
+fn restart_from_a_checkpoint_repeats_the_run_byte_for_byte(comm: &Comm, scheme: Scheme) {
     let full = scratch("full");
-    let uninterrupted = simulate(comm, pair(1e-5, 1e-5), &full, 2.0, None);
+    let uninterrupted = simulate(comm, pair(1e-5, 1e-5), &full, 2.0, None, scheme);
     let cut = scratch("cut");
-    simulate(comm, pair(1e-5, 1e-5), &cut, 1.2, None);
+    simulate(comm, pair(1e-5, 1e-5), &cut, 1.2, None, scheme);
     // A run killed at t = 1.2 before its final checkpoint: it left the one at t = 1.0 and
     // trajectory rows past it. Resume from the newest checkpoint to the full end time.
     std::fs::remove_file(Checkpoint::newest(&cut).unwrap()).unwrap();
@@ -169,18 +173,18 @@ fn restart_from_a_checkpoint_repeats_the_run_byte_for_byte(comm: &Comm) {
     )
     .unwrap();
     assert_eq!(ck.header.time, 1.0);
-    let resumed = simulate(comm, pair(1e-5, 1e-5), &cut, 2.0, Some(&ck));
+    let resumed = simulate(comm, pair(1e-5, 1e-5), &cut, 2.0, Some(&ck), scheme);
     // The summary of the resumed run covers the whole run, rebuilt from the trajectory rows.
     assert_eq!(resumed.history.len(), 21, "outputs at 0, 0.1, …, 2 s");
     assert!(
         resumed.history == uninterrupted.history,
-        "history after restart differs from the uninterrupted run's"
+        "{scheme:?}: history after restart differs from the uninterrupted run's"
     );
     let a = std::fs::read(full.join("trajectories.csv")).unwrap();
     let b = std::fs::read(cut.join("trajectories.csv")).unwrap();
     assert!(
         a.len() > 1000 && a == b,
-        "trajectories differ after restart"
+        "{scheme:?}: trajectories differ after restart"
     );
     std::fs::remove_dir_all(&full).unwrap();
     std::fs::remove_dir_all(&cut).unwrap();

@@ -197,3 +197,44 @@ fn only_rank_0_speaks_under_mpirun() {
     assert!(!out.status.success());
     assert_eq!(text(&out.stderr).matches("fluid.colour").count(), 1);
 }
+
+/// The loosest tolerances validation accepts (just below 1) are solved, not a panic: the
+/// inner solves' relaxation range used to be empty when the outer tolerance asked for more
+/// than its fixed upper bound (fluid_tolerance > 1e-4, electric_tolerance > 0.1).
+#[test]
+fn the_loosest_accepted_tolerances_solve() {
+    for (electric, fluid) in [(0.5, 1e-7), (1e-7, 0.5), (0.9, 0.9)] {
+        let scene = format!(
+            r#"
+[domain]
+width = 75.0
+height = 75.0
+cells = [64, 64]
+[[particles]]
+shape = "circle"
+radius = 6.0
+center = [31.5, 31.5]
+conductivity = 1e-5
+[[particles]]
+shape = "circle"
+radius = 6.0
+center = [43.5, 43.5]
+conductivity = 1e-5
+[solver]
+electric_tolerance = {electric}
+fluid_tolerance = {fluid}
+"#
+        );
+        let dir = testing::scratch(&format!("loose-{electric}-{fluid}"), &scene);
+        let out = depsim(&["velocities", "scene.toml", "--json"], &dir);
+        assert!(
+            out.status.success(),
+            "tolerances ({electric}, {fluid}): {}",
+            text(&out.stderr)
+        );
+        let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        let u = v["particles"][0]["velocity"][0].as_f64().unwrap();
+        assert!(u.is_finite() && u != 0.0, "velocity {u}");
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+}

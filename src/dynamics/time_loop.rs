@@ -1,15 +1,20 @@
-//! The run loop: step the coupled model from output time to output time, write the
-//! trajectory rows, call the field writers, checkpoint, and restart from a checkpoint.
+//! The run loop: step the coupled model to the end time, write the trajectory rows at the
+//! output times, call the field writers, checkpoint, and restart from a checkpoint.
 //!
-//! Output times are `k · every` (never accumulated, so they do not drift) and the end time;
-//! checkpoint times `j · checkpoint_every`. Steps are shortened to land on both exactly. A
-//! checkpoint keeps the particle states, the cached evaluation at the checkpoint time (the
-//! next step's first stage) and the solvers' warm-start state, so the restarted run repeats
-//! the uninterrupted one bit for bit.
+//! Output times are `k · every` (never accumulated, so they do not drift) and the end time.
+//! When the outputs hold fields (`RunConfig::land_on_outputs`), steps are shortened to land
+//! on every output time, so that each snapshot is an evaluation of the coupled problem there;
+//! otherwise the steps are free and the rows at output times inside a step come from the
+//! dense output ([`hermite`]). Steps always land on the end time. A checkpoint is written at
+//! the end of the first step at or after each time `j · checkpoint_every` (and at the end),
+//! so checkpoints do not change the steps. It keeps the particle states, the stepper's state
+//! ([`Stepper::state`]: the evaluation at the checkpoint time and the history the next steps
+//! use) and the solvers' warm-start state, so the restarted run repeats the uninterrupted one
+//! bit for bit.
 
 use super::coupled::{CoupledModel, ForceSolver, MobilitySolver, SavedArray};
 use super::error::{ModelError, RunError};
-use super::stepper::{BodyState, Evaluation, Heun, StepError};
+use super::stepper::{hermite, BodyState, Evaluation, StepError, Stepper};
 use crate::io::checkpoint::{fingerprint, Checkpoint, Header};
 use crate::io::trajectory;
 use decomposition::Comm;
@@ -24,6 +29,9 @@ pub struct RunConfig {
     pub checkpoint_every: Option<f64>,
     pub dir: PathBuf,
     pub scene_text: String,
+    /// Steps end on every output time (the outputs write fields of an evaluation there);
+    /// otherwise the rows at output times are interpolated.
+    pub land_on_outputs: bool,
     /// Set (by a signal handler) to stop: the run checkpoints after the step in progress and
     /// returns with [`RunSummary::stopped_at`]. Every rank checks it after every step.
     pub stop: Option<Arc<AtomicBool>>,
@@ -51,39 +59,14 @@ fn flatten_states(s: &[BodyState]) -> Vec<f64> {
         .collect()
 }
 
-fn flatten_evals(e: &[Evaluation]) -> Vec<f64> {
-    e.iter()
-        .flat_map(|v| {
-            [
-                v.velocity[0],
-                v.velocity[1],
-                v.angular_velocity,
-                v.force[0],
-                v.force[1],
-                v.torque,
-            ]
-        })
-        .collect()
-}
-
-fn unflatten(states: &[f64], evals: &[f64]) -> (Vec<BodyState>, Vec<Evaluation>) {
-    let s = states
+fn unflatten_states(states: &[f64]) -> Vec<BodyState> {
+    states
         .chunks_exact(3)
         .map(|c| BodyState {
             center: [c[0], c[1]],
             angle: c[2],
         })
-        .collect();
-    let e = evals
-        .chunks_exact(6)
-        .map(|c| Evaluation {
-            velocity: [c[0], c[1]],
-            angular_velocity: c[2],
-            force: [c[3], c[4]],
-            torque: c[5],
-        })
-        .collect();
-    (s, e)
+        .collect()
 }
 
 /// What the ranks other than 0 report when rank 0's file I/O failed ([`Comm::agree`]).
@@ -155,19 +138,17 @@ struct Position {
 fn write_checkpoint<F: ForceSolver, M: MobilitySolver>(
     comm: &Comm,
     model: &mut CoupledModel<F, M>,
-    stepper: &mut Heun,
+    stepper: &mut Stepper,
     states: &[BodyState],
     cfg: &RunConfig,
     scene: &str,
     at: Position,
 ) -> Result<(), RunError> {
-    let evals = stepper.current(model, at.t, states)?.to_vec();
+    stepper.current(model, at.t, states)?;
     let solver_state = model.save();
     let written = if comm.is_root() {
-        let mut arrays: Vec<SavedArray> = vec![
-            ("states".into(), flatten_states(states)),
-            ("current".into(), flatten_evals(&evals)),
-        ];
+        let mut arrays: Vec<SavedArray> = vec![("states".into(), flatten_states(states))];
+        arrays.extend(stepper.state());
         arrays.extend(solver_state);
         let header = Header {
             time: at.t,
@@ -229,11 +210,13 @@ fn past_outputs(
 
 /// Runs to `cfg.end`, from the start or from `restart`. Collective: every rank calls it;
 /// rank 0 writes `trajectories.csv` and the checkpoints, `on_output` writes fields at each
-/// output time (collectively).
+/// output time (collectively). Unless `cfg.land_on_outputs`, the states and rates it is given
+/// at an output time inside a step are interpolated, and the model's fields are those of the
+/// step's end: only a run that writes no fields should step freely.
 pub fn march<F: ForceSolver, M: MobilitySolver>(
     comm: &Comm,
     model: &mut CoupledModel<F, M>,
-    stepper: &mut Heun,
+    stepper: &mut Stepper,
     cfg: &RunConfig,
     restart: Option<&Checkpoint>,
     mut on_output: impl FnMut(
@@ -265,8 +248,7 @@ pub fn march<F: ForceSolver, M: MobilitySolver>(
         Some(ck) => {
             let h = &ck.header;
             check_restart(ck, model.particles.len(), cfg)?;
-            let (s, e) = unflatten(ck.array("states").unwrap(), ck.array("current").unwrap());
-            states = s;
+            states = unflatten_states(ck.array("states").unwrap());
             let saved: Vec<SavedArray> = h
                 .arrays
                 .iter()
@@ -274,7 +256,7 @@ pub fn march<F: ForceSolver, M: MobilitySolver>(
                 .map(|((n, _), a)| (n.clone(), a.clone()))
                 .collect();
             model.restore(&states, &saved)?;
-            stepper.resume(e, h.next_dt);
+            stepper.restore(&saved).map_err(RunError::Restart)?;
             (t, step, k_out, k_ck) = (h.time, h.step, h.next_output, h.next_checkpoint);
             let cut = if comm.is_root() {
                 trajectory::truncate_after(&traj, t).map_err(io)
@@ -294,23 +276,40 @@ pub fn march<F: ForceSolver, M: MobilitySolver>(
             comm.agree(clear, rank0_failed)?;
         }
     }
+    let output_time = |k: u64| (k as f64 * cfg.output_every).min(cfg.end);
+    let checkpoint_time = |k: u64, every: f64| (k as f64 * every).min(cfg.end);
+    // The rows of one output time, the field writers, the history.
+    let mut output = |t: f64,
+                      states: &[BodyState],
+                      evals: Vec<Evaluation>,
+                      model: &CoupledModel<F, M>,
+                      summary: &mut RunSummary|
+     -> Result<(), RunError> {
+        let rows = if comm.is_root() {
+            trajectory::append(&traj, &trajectory::rows(t, states, &evals)).map_err(io)
+        } else {
+            Ok(())
+        };
+        comm.agree(rows, rank0_failed)?;
+        on_output(t, states, &evals, model).map_err(RunError::Output)?;
+        summary.history.push((t, states.to_vec(), evals));
+        Ok(())
+    };
     loop {
-        let t_out = (k_out as f64 * cfg.output_every).min(cfg.end);
-        if t == t_out {
+        if t == output_time(k_out) {
             let evals = stepper.current(model, t, &states)?.to_vec();
-            let rows = if comm.is_root() {
-                trajectory::append(&traj, &trajectory::rows(t, &states, &evals)).map_err(io)
-            } else {
-                Ok(())
-            };
-            comm.agree(rows, rank0_failed)?;
-            on_output(t, &states, &evals, model).map_err(RunError::Output)?;
-            summary.history.push((t, states.clone(), evals));
+            output(t, &states, evals, model, &mut summary)?;
             k_out += 1;
         }
         if let Some(every) = cfg.checkpoint_every {
-            if t == (k_ck as f64 * every).min(cfg.end) && t > 0.0 {
-                k_ck += 1;
+            if t >= checkpoint_time(k_ck, every) && t > 0.0 {
+                // The next scheduled time after this one (a long step may pass several).
+                while checkpoint_time(k_ck, every) <= t && checkpoint_time(k_ck, every) < cfg.end {
+                    k_ck += 1;
+                }
+                if t >= cfg.end {
+                    k_ck += 1;
+                }
                 let at = Position {
                     t,
                     step,
@@ -323,14 +322,27 @@ pub fn march<F: ForceSolver, M: MobilitySolver>(
         if t >= cfg.end {
             break;
         }
-        let mut target = (k_out as f64 * cfg.output_every).min(cfg.end);
-        if let Some(every) = cfg.checkpoint_every {
-            target = target.min(k_ck as f64 * every);
-        }
+        let target = if cfg.land_on_outputs {
+            output_time(k_out)
+        } else {
+            cfg.end
+        };
+        let (t0, y0) = (t, states.clone());
+        let f0 = stepper.current(model, t, &states)?.to_vec();
         let s = stepper.step(model, t, &mut states, target - t)?;
         t = if s.dt == target - t { target } else { t + s.dt };
         step += 1;
         summary.rejected += s.rejected;
+        // Output times inside the step: its dense output (the rates at t are the step's own).
+        if output_time(k_out) < t {
+            let f1 = stepper.current(model, t, &states)?.to_vec();
+            while output_time(k_out) < t {
+                let t_out = output_time(k_out);
+                let (y, e) = hermite::interpolate((t0, &y0, &f0), (t, &states, &f1), t_out);
+                output(t_out, &y, e, model, &mut summary)?;
+                k_out += 1;
+            }
+        }
         progress(t);
         let asked = cfg.stop.as_ref().is_some_and(|f| f.load(Ordering::Relaxed));
         if t < cfg.end && comm.any(asked) {

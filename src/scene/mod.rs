@@ -88,7 +88,7 @@ pub struct ParticleInfo {
 pub struct TimeParams {
     /// End time, s.
     pub end: f64,
-    /// Largest step, s; the adaptive step stays below it.
+    /// The user's cap on the step, s; infinite when the scene sets none.
     pub max_step: f64,
     /// Largest particle displacement per step, in grid cells.
     pub max_displacement: f64,
@@ -98,6 +98,19 @@ pub struct TimeParams {
     pub tolerance: f64,
     /// Advective Courant number bound `max|u| Δt/h` of Navier–Stokes mode, in (0, 1].
     pub cfl: f64,
+    /// The time-stepping scheme.
+    pub scheme: TimeScheme,
+}
+
+/// The scene's `[time] scheme` (docs/dynamics.md compares them).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum TimeScheme {
+    /// Variable-step second-order Adams–Bashforth, one evaluation per step (the default).
+    Adams,
+    /// Heun's method, two evaluations per step.
+    Heun,
+    /// The Bogacki–Shampine 3(2) pair, three evaluations per step.
+    BogackiShampine,
 }
 
 /// What is written, and where.

@@ -113,6 +113,16 @@ pub struct RawTime {
     pub tolerance: Option<f64>,
     /// Advective Courant number bound of Navier–Stokes mode.
     pub cfl: Option<f64>,
+    /// Time-stepping scheme.
+    pub scheme: Option<RawScheme>,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum RawScheme {
+    Adams,
+    Heun,
+    BogackiShampine,
 }
 
 #[derive(Debug, Default, Deserialize)]

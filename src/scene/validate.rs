@@ -9,7 +9,7 @@ use super::error::SceneError;
 use super::particles::particles;
 use super::raw::*;
 use super::read::Lines;
-use super::{Limits, OutputParams, RepulsionParams, Scene, SolverParams, TimeParams};
+use super::{Limits, OutputParams, RepulsionParams, Scene, SolverParams, TimeParams, TimeScheme};
 use crate::grid::Grid;
 use crate::physics::electrostatics::resolution::MIN_GAP_CELLS;
 use crate::physics::{check_conductivity, ElectricParams, FluidModel, FluidParams, NetFlux};
@@ -156,7 +156,11 @@ fn time(c: &mut Checker, t: Option<&RawTime>, h: Option<f64>) -> Option<TimePara
     let empty = RawTime::default();
     let t = t.unwrap_or(&empty);
     let end = c.positive_or("time.end", t.end, 5.0, " s");
-    let max_step = c.positive_or("time.max_step", t.max_step, 0.05, " s");
+    // No cap unless the scene sets one: the error control and the bounds set the steps.
+    let max_step = match t.max_step {
+        Some(v) => c.positive("time.max_step", v, " s"),
+        None => Some(f64::INFINITY),
+    };
     let disp = c.positive_or("time.max_displacement", t.max_displacement, 0.5, " cells");
     let rot = c.positive_or("time.max_rotation", t.max_rotation, 2.0, " degrees");
     let cfl = c.positive_or("time.cfl", t.cfl, 0.5, "");
@@ -182,6 +186,11 @@ fn time(c: &mut Checker, t: Option<&RawTime>, h: Option<f64>) -> Option<TimePara
         max_rotation: rot?.to_radians(),
         tolerance: tolerance?,
         cfl: cfl?,
+        scheme: match t.scheme.unwrap_or(RawScheme::Adams) {
+            RawScheme::Adams => TimeScheme::Adams,
+            RawScheme::Heun => TimeScheme::Heun,
+            RawScheme::BogackiShampine => TimeScheme::BogackiShampine,
+        },
     })
 }
 

@@ -17,14 +17,14 @@ use crate::app::watchdog::Watchdog;
 use crate::dynamics::coupled::CoupledModel;
 use crate::dynamics::electric_forces::ElectricForces;
 use crate::dynamics::mobility::FluidMobility;
-use crate::dynamics::stepper::{BodyState, Evaluation, Heun, StepControl};
+use crate::dynamics::stepper::{BodyState, Evaluation, Scheme, StepControl, Stepper};
 use crate::dynamics::time_loop::{march, RunConfig, RunSummary};
 use crate::io::checkpoint::{fingerprint, Checkpoint};
 use crate::io::{
     plot_lines, FieldData, LinePlot, MarkerData, MarkerQuantity, OutputSeries, ParticleRecord,
     RunInfo, Series, Snapshot,
 };
-use crate::scene::Scene;
+use crate::scene::{Scene, TimeScheme};
 use decomposition::Comm;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
@@ -42,11 +42,21 @@ pub fn step_control(scene: &Scene) -> StepControl {
     let h = scene.grid.h;
     StepControl {
         max_step: scene.time.max_step,
-        min_step: 1e-9 * scene.time.max_step,
+        min_step: 1e-9 * scene.time.max_step.min(scene.time.end),
         max_displacement: scene.time.max_displacement * h,
         max_rotation: scene.time.max_rotation,
         tolerance: scene.time.tolerance,
     }
+}
+
+/// The stepper of a scene's `[time] scheme`.
+pub fn stepper(scene: &Scene) -> Stepper {
+    let scheme = match scene.time.scheme {
+        TimeScheme::Adams => Scheme::Adams,
+        TimeScheme::Heun => Scheme::Heun,
+        TimeScheme::BogackiShampine => Scheme::BogackiShampine,
+    };
+    Stepper::new(scheme, step_control(scene))
 }
 
 /// A flag that SIGTERM and SIGINT set (the run then checkpoints after the step in progress and
@@ -84,13 +94,15 @@ pub fn simulate(
     comm.barrier();
     let slab = slab_grid(scene, comm)?;
     let mut model = coupled_model(scene, comm, &slab)?;
-    let mut stepper = Heun::new(step_control(scene));
+    let mut stepper = stepper(scene);
     let cfg = RunConfig {
         end: scene.time.end,
         output_every: scene.output.every,
         checkpoint_every: scene.output.checkpoint_every,
         dir: dir.clone(),
         scene_text: scene.text.clone(),
+        // A snapshot is an evaluation at its time; trajectory rows alone are interpolated.
+        land_on_outputs: scene.output.fields || scene.output.png,
         stop: Some(stop_flag()?),
     };
     let run_info = RunInfo::new(scene.text.clone());

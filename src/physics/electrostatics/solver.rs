@@ -237,10 +237,12 @@ impl ElectricSolver {
     }
 
     /// Relative tolerance of an inner Poisson solve: `wanted` if inexact solves are on,
-    /// bounded below by `poisson_rtol` and above by 1e-3.
+    /// bounded below by `poisson_rtol` and above by 1e-3 (or by `poisson_rtol` itself when a
+    /// loose `electric_tolerance` sets it above 1e-3).
     fn inner_tolerance(&self, wanted: f64) -> f64 {
         if self.opts.inexact {
-            wanted.clamp(self.opts.poisson_rtol, 1e-3)
+            let tight = self.opts.poisson_rtol;
+            wanted.clamp(tight, tight.max(1e-3))
         } else {
             self.opts.poisson_rtol
         }

@@ -357,7 +357,8 @@ impl HydroSolver {
                 &scaled,
                 &mut x,
                 &params,
-                (tight, MAX_INNER_RTOL),
+                // A loose fluid tolerance may ask for more than MAX_INNER_RTOL itself.
+                (tight, MAX_INNER_RTOL.max(tight)),
             )
         } else {
             // No load and no flow to carry the particles: no motion.

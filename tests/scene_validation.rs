@@ -3,7 +3,7 @@
 //! input, however mangled, panics.
 
 use depsim::physics::{FluidModel, NetFlux};
-use depsim::scene::{Limits, Scene, SceneErrors, ShapeKind, DEFAULT_SCENE};
+use depsim::scene::{Limits, Scene, SceneErrors, ShapeKind, TimeScheme, DEFAULT_SCENE};
 use proptest::prelude::*;
 use std::path::Path;
 
@@ -640,7 +640,10 @@ fn angles_are_degrees_and_defaults_apply() {
         (FluidModel::Auto, NetFlux::Free)
     );
     assert_eq!(s.particles[0].body.pose.angle, 0.0);
-    assert_eq!((s.time.end, s.time.max_step), (5.0, 0.05));
+    assert_eq!(
+        (s.time.end, s.time.max_step, s.time.scheme),
+        (5.0, f64::INFINITY, TimeScheme::Adams)
+    );
     assert_eq!(s.output.checkpoint_every, None);
     assert!((s.repulsion.range - 4.0 * s.grid.h).abs() < 1e-20);
     assert!((s.time.tolerance - 5e-2 * s.grid.h).abs() < 1e-22);
@@ -686,7 +689,14 @@ fn every_shipped_input_validates() {
 #[test]
 fn default_scene_is_case_2c() {
     let s = Scene::default_scene(&Limits::serial()).unwrap();
-    assert_eq!(DEFAULT_SCENE, std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("inputs/paper/2c.toml")).unwrap().replacen("# Paper case 2c:", "# depsim's default scene, embedded in the binary (`depsim run` without a scene): paper case 2c:", 1).replace("out/2c", "out/default"));
+    // The paper's inputs keep the step cap their reproduction was run with; the default scene
+    // leaves the steps to the error control and the bounds (docs/dynamics.md).
+    let case = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("inputs/paper/2c.toml"))
+        .unwrap()
+        .replacen("# Paper case 2c:", "# depsim's default scene, embedded in the binary (`depsim run` without a scene): paper case 2c:", 1)
+        .replace("out/2c", "out/default")
+        .replace("max_step = 0.05\n", "");
+    assert_eq!(DEFAULT_SCENE, case);
     let radii: Vec<f64> = s
         .particles
         .iter()

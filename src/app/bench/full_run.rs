@@ -1,10 +1,12 @@
 //! `depsim bench run`: a whole two-particle run — the paper's case 2c (the embedded default
-//! scene) to t = 2 s — at several grids with the default step control, and at the middle grid
-//! with `max_step` doubled and halved (the cap, not the displacement bound or the error
-//! tolerance, sets the steps of this scene up to 256²): wall time, steps, evaluations, and the
-//! error of the final positions and pair angle against a reference run on the finest grid asked
-//! for with `max_step`, the displacement bound and the step tolerance a quarter of their
-//! defaults. Nothing is written but a scratch `trajectories.csv` per run (removed afterwards).
+//! scene) to t = 2 s — at several grids with the default step control (Adams–Bashforth 2, no
+//! step cap), and at the middle grid two step families side by side: the default scheme with
+//! the displacement bound doubled and halved (it sets most steps of this scene), and the
+//! former default, Heun with `max_step` 0.1, 0.05 and 0.025 s. Each row gives wall time, steps,
+//! evaluations, and the error of the final positions and pair angle against a reference run on
+//! the finest grid asked for: Heun with `max_step`, the displacement bound and the step
+//! tolerance a quarter of the former defaults. Nothing is written but a scratch
+//! `trajectories.csv` per run (removed afterwards).
 
 use super::{bench_scene, default_scene_on, Error, ParetoPoint};
 use crate::app::commands::simulate::simulate;
@@ -23,28 +25,51 @@ macro_rules! w {
 /// End time of the benchmark run, s.
 const END: f64 = 2.0;
 
-/// The scene's default `max_step` (s) and displacement bound (cells).
-const DEFAULT_MAX_STEP: f64 = 0.05;
+/// The former default step cap (s) and the displacement bound's default (cells).
+const FORMER_MAX_STEP: f64 = 0.05;
 const DEFAULT_DISPLACEMENT_CELLS: f64 = 0.5;
 
-/// The default scene on `n`² cells to `END` with `step` = (max_step s, displacement bound
-/// cells, step tolerance cells), output only at the end into `dir`.
-fn scene_text(n: usize, step: (f64, f64, f64), dir: &std::path::Path) -> Result<String, Error> {
-    let (max_step, disp_cells, tol_cells) = step;
+/// The step control of one run.
+#[derive(Debug, Clone, Copy)]
+struct Stepping {
+    scheme: &'static str,
+    /// `max_step`, s, when capped.
+    cap: Option<f64>,
+    displacement_cells: f64,
+    tolerance_cells: f64,
+}
+
+impl Stepping {
+    fn label(&self) -> String {
+        match self.cap {
+            Some(m) => format!("{}, max_step {m} s", self.scheme),
+            None => format!(
+                "{}, displacement {} cells",
+                self.scheme, self.displacement_cells
+            ),
+        }
+    }
+}
+
+/// The default scene on `n`² cells to `END` with `step`, output only at the end into `dir`.
+fn scene_text(n: usize, step: Stepping, dir: &std::path::Path) -> Result<String, Error> {
     let scene = default_scene_on(n)?;
     let cut = scene
         .find("[output]")
         .ok_or("the default scene has no [output] table")?;
     let h = 150.0 / n as f64;
-    let text = scene[..cut]
-        .replace("max_step = 0.05", &format!("max_step = {max_step:?}"))
-        .replace(
-            "end = 5.0",
-            &format!(
-                "end = {END:?}\nmax_displacement = {disp_cells:?}\ntolerance = {:?}",
-                tol_cells * h
-            ),
-        );
+    let cap = step
+        .cap
+        .map_or(String::new(), |m| format!("\nmax_step = {m:?}"));
+    let text = scene[..cut].replace(
+        "end = 5.0",
+        &format!(
+            "end = {END:?}\nscheme = {:?}{cap}\nmax_displacement = {:?}\ntolerance = {:?}",
+            step.scheme,
+            step.displacement_cells,
+            step.tolerance_cells * h
+        ),
+    );
     if !text.contains("tolerance") {
         return Err("the default scene's [time] end changed".into());
     }
@@ -62,13 +87,14 @@ struct Outcome {
     last: Vec<BodyState>,
 }
 
-fn one(comm: &Comm, n: usize, step: (f64, f64, f64)) -> Result<Outcome, Error> {
+fn one(comm: &Comm, n: usize, step: Stepping) -> Result<Outcome, Error> {
     let dir = std::env::temp_dir().join(format!(
-        "depsim-bench-run-{}-{n}-{}-{}-{}",
+        "depsim-bench-run-{}-{n}-{}-{:?}-{}-{}",
         std::process::id(),
-        step.0,
-        step.1,
-        step.2
+        step.scheme,
+        step.cap,
+        step.displacement_cells,
+        step.tolerance_cells
     ));
     let scene = bench_scene(comm, &scene_text(n, step, &dir)?, "<bench run>")?;
     let t0 = Instant::now();
@@ -83,7 +109,7 @@ fn one(comm: &Comm, n: usize, step: (f64, f64, f64)) -> Result<Outcome, Error> {
         .map(|(_, s, _)| s.clone())
         .ok_or("the run wrote no output")?;
     Ok(Outcome {
-        label: format!("{n}², max_step {} s", step.0),
+        label: format!("{n}², {}", step.label()),
         seconds,
         steps: summary.steps,
         evaluations: summary.evaluations,
@@ -101,20 +127,47 @@ pub fn full_run(comm: &Comm, cells: &[usize]) -> Result<(String, Vec<ParetoPoint
         return Err("bench run needs at least two grids (the last is the reference)".into());
     }
     let (m0, d0, t0) = (
-        DEFAULT_MAX_STEP,
+        FORMER_MAX_STEP,
         DEFAULT_DISPLACEMENT_CELLS,
         DEFAULT_TOLERANCE_CELLS,
     );
-    let reference = one(comm, finest, (m0 / 4.0, d0 / 4.0, t0 / 4.0))?;
+    let default = Stepping {
+        scheme: "adams",
+        cap: None,
+        displacement_cells: d0,
+        tolerance_cells: t0,
+    };
+    let former = |m: f64| Stepping {
+        scheme: "heun",
+        cap: Some(m),
+        ..default
+    };
+    let reference = one(
+        comm,
+        finest,
+        Stepping {
+            displacement_cells: d0 / 4.0,
+            tolerance_cells: t0 / 4.0,
+            ..former(m0 / 4.0)
+        },
+    )?;
     let mid = coarse[coarse.len() / 2];
     let mut runs = Vec::new();
-    let grids = "grid refinement, max_step 0.05 s";
-    let steps = "max_step 0.1, 0.05, 0.025 s at the middle grid";
+    let grids = "grid refinement, default stepping";
+    let adams = "adams, displacement bound 1, 0.5, 0.25 cells at the middle grid";
+    let heun = "heun (former default), max_step 0.1, 0.05, 0.025 s at the middle grid";
     for &n in coarse {
-        runs.push((grids, one(comm, n, (m0, d0, t0))?));
+        runs.push((grids, one(comm, n, default)?));
     }
-    for m in [2.0 * m0, m0 / 2.0] {
-        runs.push((steps, one(comm, mid, (m, d0, t0))?));
+    for d in [2.0 * d0, d0 / 2.0] {
+        let step = Stepping {
+            displacement_cells: d,
+            ..default
+        };
+        runs.push((adams, one(comm, mid, step)?));
+    }
+    for m in [2.0 * m0, m0, m0 / 2.0] {
+        runs.push((heun, one(comm, mid, former(m))?));
     }
     let angle = |s: &[BodyState]| line_angle(s, 0, 1);
     let start = Scene::default_scene(&Limits::new(comm.size(), MIN_COLUMNS_PER_RANK))?;
@@ -129,7 +182,7 @@ pub fn full_run(comm: &Comm, cells: &[usize]) -> Result<(String, Vec<ParetoPoint
     let mut out = String::new();
     w!(
         out,
-        "Case 2c to t = {END} s; reference {finest}², max_step {} s, displacement bound {} cells, tolerance {} cells: {} steps, {} evaluations, {:.1} s, pair angle {:.3}°, small particle travelled {:.3} µm.\n",
+        "Case 2c to t = {END} s; reference {finest}², heun, max_step {} s, displacement bound {} cells, tolerance {} cells: {} steps, {} evaluations, {:.1} s, pair angle {:.3}°, small particle travelled {:.3} µm.\n",
         m0 / 4.0,
         d0 / 4.0,
         t0 / 4.0,
@@ -171,14 +224,17 @@ pub fn full_run(comm: &Comm, cells: &[usize]) -> Result<(String, Vec<ParetoPoint
             error: err / travelled,
         });
     }
-    // The middle grid's default run also belongs to the max_step family (between its two).
+    // The middle grid's default run also belongs to the adams family (between its two).
     if let Some(mid_default) = points
         .iter()
-        .find(|p| p.label.starts_with(&format!("{mid}²")))
+        .find(|p| p.label == format!("{mid}², {}", default.label()))
     {
         let mut p = mid_default.clone();
-        p.family = steps;
-        let at = points.len() - 1;
+        p.family = adams;
+        let at = points
+            .iter()
+            .position(|q| q.family == adams)
+            .map_or(0, |i| i + 1);
         points.insert(at, p);
     }
     Ok((out, points))

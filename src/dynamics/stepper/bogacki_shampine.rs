@@ -17,7 +17,7 @@
 
 use super::{
     advance, bound, error_norm, evaluations, flatten_evaluations, overshoot, steps, toward,
-    BodyState, Evaluation, RateModel, StateArray, Step, StepControl, StepError, MAX_FAILED_TRIALS,
+    BodyState, Evaluation, RateModel, StateArray, Step, StepControl, StepError, Trials,
 };
 
 #[derive(Debug, Clone)]
@@ -140,28 +140,24 @@ impl BogackiShampine {
             .min(bound(&self.control, model, &k1))
             .min(model.step_limit());
         let mut dt = toward(dt, limit, false);
-        let (mut rejected, mut failed, mut refused) = (0, 0, None);
+        let mut trials = Trials::new();
         loop {
             if dt < self.control.min_step && dt < limit {
-                return Err(refused.map_or(StepError::StepTooSmall { time, dt }, StepError::Model));
+                return Err(trials.too_small(time, dt));
             }
             let (y1, [k2, k3, k4]) = match self.stages(model, time, states, &k1, dt) {
                 Ok(Stages::Done(y1, ks)) => (y1, ks),
                 Ok(Stages::Beyond(over)) => {
-                    rejected += 1;
+                    trials.rejected += 1;
                     dt *= 0.999 / over;
                     continue;
                 }
-                Err(e) if failed < MAX_FAILED_TRIALS => {
-                    failed += 1;
-                    rejected += 1;
-                    dt *= 0.2;
-                    refused = Some(e);
+                Err(e) => {
+                    trials.refused(e, &mut dt)?;
                     continue;
                 }
-                Err(e) => return Err(StepError::Model(e)),
             };
-            refused = None;
+            trials.evaluated();
             let d = combine(&[&k1, &k2, &k3, &k4], &E);
             let err = error_norm(
                 model,
@@ -186,10 +182,10 @@ impl BogackiShampine {
                 return Ok(Step {
                     dt,
                     error: err,
-                    rejected,
+                    rejected: trials.rejected,
                 });
             }
-            rejected += 1;
+            trials.rejected += 1;
             dt *= factor;
         }
     }

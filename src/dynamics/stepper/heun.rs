@@ -13,7 +13,7 @@
 
 use super::{
     advance, bound, error_norm, evaluations, flatten_evaluations, steps, toward, BodyState,
-    Evaluation, RateModel, StateArray, Step, StepControl, StepError, MAX_FAILED_TRIALS,
+    Evaluation, RateModel, StateArray, Step, StepControl, StepError, Trials,
 };
 
 /// Heun integrator state: the evaluation at the current state and the proposed next dt.
@@ -92,13 +92,11 @@ impl Heun {
             .min(bound(&self.control, model, &k1))
             .min(model.step_limit());
         let mut dt = toward(dt, limit, false);
-        let mut rejected = 0;
-        let mut failed = 0;
-        let mut refused = None;
+        let mut trials = Trials::new();
         loop {
             if dt < self.control.min_step && dt < limit {
                 // Shortened below the minimum by refusals: the model's reason is the cause.
-                return Err(refused.map_or(StepError::StepTooSmall { time, dt }, StepError::Model));
+                return Err(trials.too_small(time, dt));
             }
             let trial = advance(states, &k1, dt);
             let k2 = match model.evaluate(time + dt, &trial) {
@@ -106,16 +104,12 @@ impl Heun {
                 // The predictor of a step that is far too long can reach a state the model
                 // refuses (particles overlapping, say): reject and shorten like any bad step;
                 // after MAX_FAILED_TRIALS in a row the model's error stands.
-                Err(e) if failed < MAX_FAILED_TRIALS => {
-                    failed += 1;
-                    rejected += 1;
-                    dt *= 0.2;
-                    refused = Some(e);
+                Err(e) => {
+                    trials.refused(e, &mut dt)?;
                     continue;
                 }
-                Err(e) => return Err(StepError::Model(e)),
             };
-            refused = None;
+            trials.evaluated();
             let diff = k1.iter().zip(&k2).map(|(a, b)| {
                 (
                     [b.velocity[0] - a.velocity[0], b.velocity[1] - a.velocity[1]],
@@ -153,10 +147,10 @@ impl Heun {
                 return Ok(Step {
                     dt,
                     error: err,
-                    rejected,
+                    rejected: trials.rejected,
                 });
             }
-            rejected += 1;
+            trials.rejected += 1;
             dt *= factor;
         }
     }

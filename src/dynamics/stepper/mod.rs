@@ -177,6 +177,49 @@ impl Stepper {
     }
 }
 
+/// The bookkeeping of one step's trials: rejections, and the model's refusals in a row.
+struct Trials<E> {
+    rejected: usize,
+    failed: usize,
+    refused: Option<E>,
+}
+
+impl<E> Trials<E> {
+    fn new() -> Self {
+        Self {
+            rejected: 0,
+            failed: 0,
+            refused: None,
+        }
+    }
+
+    /// A trial state the model refused (the predictor of a far too long step can push
+    /// particles into each other): reject and shorten fivefold like any bad step; after
+    /// [`MAX_FAILED_TRIALS`] in a row the model's error stands.
+    fn refused(&mut self, e: E, dt: &mut f64) -> Result<(), StepError<E>> {
+        if self.failed >= MAX_FAILED_TRIALS {
+            return Err(StepError::Model(e));
+        }
+        self.failed += 1;
+        self.rejected += 1;
+        *dt *= 0.2;
+        self.refused = Some(e);
+        Ok(())
+    }
+
+    /// The model evaluated the trial: refusals no longer in a row.
+    fn evaluated(&mut self) {
+        self.refused = None;
+    }
+
+    /// Why a step shortened below the minimum fails: the model's last refusal, if any.
+    fn too_small(&mut self, time: f64, dt: f64) -> StepError<E> {
+        self.refused
+            .take()
+            .map_or(StepError::StepTooSmall { time, dt }, StepError::Model)
+    }
+}
+
 /// `states` advanced by `dt` at the constant `rates`.
 fn advance(states: &[BodyState], rates: &[Evaluation], dt: f64) -> Vec<BodyState> {
     states

@@ -6,12 +6,14 @@ tests/fem_reference.rs (which needs no Python).
 Each case holds the depsim scene (from scenes.py, with `{nx}` and `{ny}` in place of the cell
 counts), the reference velocities and angular velocities, their estimated FEM error, the
 largest semi-axis, and the kind of error measure (a DEP-driven pair, or the driven component
-of a lone body).  The bounds are issue 14's targets at 256² and 512² (for a lone body the
+of a lone body); a DEP-driven pair also its reference DEP forces and torques (`dep`: per body
+`force`, `torque`, the largest semi-axes, and the largest estimated relative force error).  The bounds are issue 14's targets at 256² and 512² (for a lone body the
 second-order path to its 1e-4 at 1024²).
 """
 
 import argparse
 import json
+import math
 import os
 
 import scenes
@@ -36,6 +38,10 @@ TARGETS = {
 
 def largest_semi_axis(cfg):
     return max(max(p["semi_axes"]) if p["shape"] == "ellipse" else p["radius"] for p in cfg["particles"]) * 1e-6
+
+
+def semi_axis(p):
+    return (max(p["semi_axes"]) if p["shape"] == "ellipse" else p["radius"]) * 1e-6
 
 
 def main():
@@ -69,6 +75,14 @@ def main():
                     "scene": text,
                 }
             )
+            if name == "dep":
+                # the DEP force and torque (volume-form Maxwell stress) for tests/fem_reference.rs
+                dep = ref["dep"]["particles"]
+                out["cases"][-1]["dep"] = {
+                    "semi_axes": [semi_axis(p) for p in cfg["particles"]],
+                    "reference_error": max(max(p["force_error"]) / math.hypot(*p["force"]) for p in dep),
+                    "particles": [{"force": p["force"], "torque": p["torque"]} for p in dep],
+                }
     os.makedirs(os.path.dirname(os.path.abspath(a.out)), exist_ok=True)
     with open(a.out, "w") as fh:
         json.dump(out, fh, indent=1)

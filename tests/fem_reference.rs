@@ -22,6 +22,22 @@
 //! translation error is 3.45% at 256² and 0.89% at 512², the lone circle's rotation mobility
 //! 2.3e-3 at 512²; docs/hydrodynamics.md, "Accuracy against a body-fitted reference").
 //! Run it with `cargo test --release --test fem_reference -- --ignored --nocapture`.
+//!
+//! The DEP forces and torques of the same pairs (`depsim forces --json`) are checked against
+//! the reference's Maxwell-stress forces in two more tests, at 256² and 512², each on 1 rank
+//! and (256²) 2 ranks, which must agree bitwise:
+//! - `dep_forces_keep_their_measured_accuracy` (always run) bounds the errors by 1.5 times the
+//!   largest error over these six pairs measured at 782f37a (`benchmarks/fem/electric_forces.py`,
+//!   docs/electric.md §8): force 6.24e-3 / 9.29e-4, torque 8.49e-3 / 1.60e-3, net force
+//!   6.48e-3 / 1.45e-3 (256² / 512²). It fails when the force evaluation or the potential
+//!   loses accuracy;
+//! - `dep_forces_reach_the_issue_targets` (ignored) is the gate of the accuracy goal,
+//!   force errors ≤ 1e-3 at 256² and ≤ 2e-4 at 512²; today's forces fail it.
+//!
+//! Force error `max_k |F_k − F_ref,k| / |F_ref,k|`; torque error
+//! `max_k |τ_k − τ_ref,k| / max(|τ_ref,k|, F_max a_k)` (`F_max = max_j |F_ref,j|`, `a_k` the
+//! body's largest semi-axis: a circle's DC torque is zero); net-force error
+//! `|Σ F_k − Σ F_ref,k| / F_max`.
 
 use serde_json::Value;
 use testing::{depsim, scratch, Bounded};
@@ -81,23 +97,7 @@ fn velocities_match_the_body_fitted_reference() {
                 f(&case["reference_error"]) < 1e-6,
                 "{name}: reference error"
             );
-            let ny = (nx as f64 * f(&case["aspect"])).round() as usize;
-            let scene = case["scene"]
-                .as_str()
-                .unwrap()
-                .replace("{nx}", &nx.to_string())
-                .replace("{ny}", &ny.to_string());
-            let dir = scratch(&format!("fem-{}-{nx}", name.replace('/', "-")), &scene);
-            let out = depsim(1, &dir, &["velocities", "scene.toml", "--json"])
-                .bounded_output()
-                .unwrap();
-            assert!(
-                out.status.success(),
-                "{name} at {nx}²: {}",
-                String::from_utf8_lossy(&out.stderr)
-            );
-            let _ = std::fs::remove_dir_all(&dir);
-            let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+            let v = run_json("velocities", name, &scene_at(case, nx), nx, 1);
             let (a, b) = errors(case, &v);
             let ok = if case["kind"] == "pair" {
                 a <= f(&t["translation"]) && b <= f(&t["rotation"])
@@ -118,4 +118,118 @@ fn velocities_match_the_body_fitted_reference() {
         "beyond issue 14's targets:\n{}",
         failures.join("\n")
     );
+}
+
+/// The depsim scene of `case` at `nx` cells across.
+fn scene_at(case: &Value, nx: usize) -> String {
+    let ny = (nx as f64 * f(&case["aspect"])).round() as usize;
+    case["scene"]
+        .as_str()
+        .unwrap()
+        .replace("{nx}", &nx.to_string())
+        .replace("{ny}", &ny.to_string())
+}
+
+/// `depsim COMMAND scene.toml --json` on `ranks` ranks, parsed.
+fn run_json(command: &str, name: &str, scene: &str, nx: usize, ranks: usize) -> Value {
+    let dir = scratch(
+        &format!("fem-{command}-{}-{nx}-{ranks}", name.replace('/', "-")),
+        scene,
+    );
+    let out = depsim(ranks, &dir, &[command, "scene.toml", "--json"])
+        .bounded_output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{name} at {nx}² on {ranks} ranks: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+    serde_json::from_slice(&out.stdout).unwrap()
+}
+
+/// (force, torque, net-force) errors of `out` against the reference forces `dep`.
+fn force_errors(dep: &Value, out: &Value) -> [f64; 3] {
+    let refp = dep["particles"].as_array().unwrap();
+    let got = out["particles"].as_array().unwrap();
+    assert_eq!(refp.len(), got.len(), "particle count");
+    let v2 = |v: &Value| [f(&v[0]), f(&v[1])];
+    let fmax = refp
+        .iter()
+        .map(|p| v2(&p["force"])[0].hypot(v2(&p["force"])[1]))
+        .fold(0.0, f64::max);
+    let (mut ef, mut et, mut net) = (0.0f64, 0.0f64, [0.0; 2]);
+    for ((g, r), a) in got
+        .iter()
+        .zip(refp)
+        .zip(dep["semi_axes"].as_array().unwrap())
+    {
+        let (fg, fr) = (v2(&g["force"]), v2(&r["force"]));
+        ef = ef.max((fg[0] - fr[0]).hypot(fg[1] - fr[1]) / fr[0].hypot(fr[1]));
+        let (tg, tr) = (f(&g["torque"]), f(&r["torque"]));
+        et = et.max((tg - tr).abs() / tr.abs().max(fmax * f(a)));
+        net = [net[0] + fg[0] - fr[0], net[1] + fg[1] - fr[1]];
+    }
+    [ef, et, net[0].hypot(net[1]) / fmax]
+}
+
+/// Runs every DEP pair of the data at 256² and 512² and checks the errors against
+/// `bounds[grid] = [force, torque, net]`; 256² also on 2 ranks, bitwise equal to 1 rank.
+fn check_dep_forces(bounds: &[(usize, [f64; 3])]) {
+    let data: Value = serde_json::from_str(DATA).expect("tests/data/fem_reference.json");
+    let mut failures = Vec::new();
+    let pairs: Vec<&Value> = data["cases"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|c| c.get("dep").is_some())
+        .collect();
+    assert!(pairs.len() >= 6, "DEP pairs in the data: {}", pairs.len());
+    for &(nx, bound) in bounds {
+        for case in &pairs {
+            let name = case["name"].as_str().unwrap();
+            let dep = &case["dep"];
+            assert!(f(&dep["reference_error"]) < 1e-7, "{name}: reference error");
+            let scene = scene_at(case, nx);
+            let out = run_json("forces", name, &scene, nx, 1);
+            if nx == 256 {
+                let two = run_json("forces", name, &scene, nx, 2);
+                assert_eq!(
+                    out["particles"], two["particles"],
+                    "{name} at {nx}²: 1 and 2 ranks differ"
+                );
+            }
+            let e = force_errors(dep, &out);
+            let ok = e.iter().zip(&bound).all(|(e, b)| e <= b);
+            println!(
+                "{name:60} {nx:5}²  force {:.2e} torque {:.2e} net {:.2e}  {}",
+                e[0],
+                e[1],
+                e[2],
+                if ok { "ok" } else { "FAILS" }
+            );
+            if !ok {
+                failures.push(format!(
+                    "{name} at {nx}²: force {:.2e}, torque {:.2e}, net {:.2e} against {bound:?} (force, torque, net)",
+                    e[0], e[1], e[2]
+                ));
+            }
+        }
+    }
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
+#[test]
+fn dep_forces_keep_their_measured_accuracy() {
+    // 1.5 x the largest errors over these pairs measured at 782f37a (module doc).
+    check_dep_forces(&[
+        (256, [1.5 * 6.24e-3, 1.5 * 8.49e-3, 1.5 * 6.48e-3]),
+        (512, [1.5 * 9.29e-4, 1.5 * 1.60e-3, 1.5 * 1.45e-3]),
+    ]);
+}
+
+#[test]
+#[ignore = "accuracy goal of the DEP forces (issue 14): today's forces fail it"]
+fn dep_forces_reach_the_issue_targets() {
+    check_dep_forces(&[(256, [1e-3, 1e-3, 1e-3]), (512, [2e-4, 2e-4, 2e-4])]);
 }

@@ -94,6 +94,7 @@ def summary(rows, cells):
         worst[nx] = w
         print(f"| {nx}² | {w['force'][0]:.2e} ({w['force'][1]}) | {w['torque'][0]:.2e} ({w['torque'][1]}) | {w['net'][0]:.2e} ({w['net'][1]}) |")
     if len(cells) > 1:
+        print()
         print(
             "least-squares order of the largest error: "
             + ", ".join(f"{k} {order(cells, [worst[nx][k][0] for nx in cells]):.2f}" for k in ("force", "torque", "net"))

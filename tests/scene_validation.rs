@@ -324,7 +324,7 @@ const SINGLE_PROBLEMS: &[(&str, &str, &str, &str)] = &[
         "[time]",
         "[solver]\nelectric_tolerance = 2\n[time]",
         "solver.electric_tolerance",
-        "between 0 and 1",
+        "must lie in [1e-13, 1)",
     ),
     // grid
     (
@@ -796,4 +796,126 @@ proptest! {
             prop_assert!(!e.is_empty());
         }
     }
+}
+
+/// (edit from, edit to, key path, words of the message): numbers the code cannot honour,
+/// each accepted before it was bounded (a scene that then aborted, overflowed or ran out of
+/// memory later).
+const OUT_OF_REACH: &[(&str, &str, &str, &str)] = &[
+    (
+        "width = 150.0",
+        "width = 1e-4",
+        "domain.width",
+        "at least 0.001 µm",
+    ),
+    (
+        "height = 150.0",
+        "height = 1e7",
+        "domain.height",
+        "at most 1000000 µm",
+    ),
+    (
+        "cells = [256, 256]",
+        "cells = [256, 1]",
+        "domain.cells",
+        "at least 2 rows",
+    ),
+    (
+        "[time]",
+        "[electric]\nleft_potential = 1e10\n[time]",
+        "electric.left_potential",
+        "within ±1e9 V",
+    ),
+    (
+        "angle = 0.0",
+        "angle = 1000.0",
+        "particles[1].angle",
+        "within ±360 degrees",
+    ),
+    (
+        "end = 1.0",
+        "end = 1.0\nmax_rotation = 200.0",
+        "time.max_rotation",
+        "at most 180",
+    ),
+    (
+        "end = 1.0",
+        "end = 1.0\nmax_displacement = 1000.0",
+        "time.max_displacement",
+        "at most 256 cells",
+    ),
+    (
+        "end = 1.0",
+        "end = 1.0\ntolerance = 1e6",
+        "time.tolerance",
+        "at most 150 µm",
+    ),
+    (
+        "end = 1.0",
+        "end = 1.0\nmax_step = 1e-12",
+        "time.max_step",
+        "steps",
+    ),
+    (
+        "[time]",
+        "[output]\nevery = 1e-7\n[time]",
+        "output.every",
+        "outputs",
+    ),
+    (
+        "[time]",
+        "[output]\ncheckpoint_every = 1e-7\n[time]",
+        "output.checkpoint_every",
+        "checkpoints",
+    ),
+    (
+        "[time]",
+        "[repulsion]\nrange = 100.0\n[time]",
+        "repulsion.range",
+        "at most 75 µm",
+    ),
+    (
+        "[time]",
+        "[solver]\nelectric_tolerance = 1e-16\n[time]",
+        "solver.electric_tolerance",
+        "round-off",
+    ),
+    (
+        "[time]",
+        "[solver]\nmax_iterations = 10000000\n[time]",
+        "solver.max_iterations",
+        "at most 10000",
+    ),
+    (
+        "[time]",
+        "[solver]\nelectric_restart = 0\n[time]",
+        "solver.electric_restart",
+        "at least 1",
+    ),
+    (
+        "[time]",
+        "[solver]\nfluid_restart = 5000\n[time]",
+        "solver.fluid_restart",
+        "at most 1000",
+    ),
+];
+
+#[test]
+fn numbers_beyond_what_the_code_can_do_are_refused() {
+    for &(from, to, path, needle) in OUT_OF_REACH {
+        let e = errors(&edit(from, to));
+        assert!(
+            e.has(path, needle),
+            "`{from}` -> `{to}`: wanted {path}: ...{needle}..., got\n{e}"
+        );
+    }
+    // The restart lengths are their own keys, no longer the iteration cap.
+    let s = Scene::from_toml(
+        &edit("[time]", "[solver]\nmax_iterations = 10000\n[time]"),
+        "test",
+        &Limits::serial(),
+    )
+    .unwrap();
+    assert_eq!(s.solver.max_iterations, 10000);
+    assert!(s.solver.electric_restart < 100 && s.solver.fluid_restart < 100);
 }

@@ -157,6 +157,13 @@ impl Comm {
         self.size
     }
 
+    /// How many ranks of this communicator share this rank's node (its shared-memory
+    /// domain, `MPI_Comm_split_type(MPI_COMM_TYPE_SHARED)`), whatever launched them.
+    /// Collective.
+    pub fn ranks_on_node(&self) -> usize {
+        self.world.split_shared(self.rank as i32).size() as usize
+    }
+
     /// Rank 0, the one that speaks in logs.
     pub fn is_root(&self) -> bool {
         self.rank == 0

@@ -9,11 +9,15 @@
 //! |---|---|
 //! | 0 | success |
 //! | 1 | the computation failed |
-//! | 2 | invalid input: bad arguments or an invalid scene (nothing was computed or written) |
-//! | 3 | the requested computation is not available in this build |
+//! | 2 | invalid input: bad arguments, an invalid scene, or a scene whose estimated memory
+//! |   | per rank exceeds what the rank may use (nothing was computed or written) |
+//! | 4 | a run stopped by SIGTERM or SIGINT after writing a checkpoint |
+//! | 5 | a rank ended by `--watchdog` |
 
+use crate::app::available_memory::{machine_share, parse_size};
 use crate::app::commands::check::CheckReport;
 use crate::app::log::Log;
+use crate::app::memory::{self, Bytes, Command as Costed, Estimate};
 use crate::scene::{Limits, Scene, SceneError, SceneErrors, DEFAULT_SOURCE};
 use clap::{Parser, Subcommand};
 use decomposition::Environment;
@@ -34,7 +38,8 @@ pub const EXIT_STOPPED: u8 = 4;
     about = "2D DC dielectrophoresis: immersed interface electrostatics, Maxwell stress forces, \
              immersed boundary Stokes flow, MPI slabs",
     after_help = "Scene files are TOML (lengths in µm); see docs/scene.md. \
-                  Exit codes: 0 ok, 1 failed, 2 invalid input, 3 not available."
+                  Exit codes: 0 ok, 1 failed, 2 invalid input (nothing written), 4 stopped \
+                  by a signal after a checkpoint, 5 ended by --watchdog."
 )]
 pub struct Cli {
     #[command(subcommand)]
@@ -54,6 +59,14 @@ pub enum Command {
         /// when another rank hangs without dying. Must exceed the longest step.
         #[arg(long, value_name = "SECONDS")]
         watchdog: Option<f64>,
+        /// Refuse to start when the estimated peak memory per rank exceeds SIZE (bytes, or
+        /// with K, M, G, T: 512M, 1.5G), besides the memory the machine has available.
+        #[arg(long, value_name = "SIZE", value_parser = parse_size)]
+        max_memory: Option<f64>,
+        /// Log the per-phase cost line (electric, hydro, output, communication) at every
+        /// output time; it always goes to the run's log file.
+        #[arg(long, short)]
+        verbose: bool,
     },
     /// Validate a scene and report every problem found.
     Check {
@@ -68,6 +81,9 @@ pub enum Command {
         /// Print JSON on stdout instead of a table.
         #[arg(long)]
         json: bool,
+        /// Refuse to start above this estimated peak memory per rank (see `run`).
+        #[arg(long, value_name = "SIZE", value_parser = parse_size)]
+        max_memory: Option<f64>,
     },
     /// One coupled evaluation: DEP force, torque and the rigid velocities they drive.
     Velocities {
@@ -75,6 +91,9 @@ pub enum Command {
         /// Print JSON on stdout instead of a table.
         #[arg(long)]
         json: bool,
+        /// Refuse to start above this estimated peak memory per rank (see `run`).
+        #[arg(long, value_name = "SIZE", value_parser = parse_size)]
+        max_memory: Option<f64>,
     },
     /// Run a solver benchmark (run time against error); prints markdown tables.
     Bench {
@@ -90,8 +109,16 @@ pub enum Command {
         /// Also draw wall time against error (log-log PNG) of each benchmark into DIR.
         #[arg(long, value_name = "DIR")]
         plots: Option<PathBuf>,
+        /// Refuse to start above this estimated peak memory per rank (see `run`).
+        #[arg(long, value_name = "SIZE", value_parser = parse_size)]
+        max_memory: Option<f64>,
     },
 }
+
+/// Longest `--watchdog` limit, s (116 days): longer than any batch job runs.
+pub const MAX_WATCHDOG: f64 = 1e7;
+/// Most cells per side of a benchmark grid.
+pub const MAX_BENCH_CELLS: usize = 16384;
 
 /// Why a subcommand did not succeed.
 #[derive(Debug)]
@@ -183,12 +210,17 @@ fn dispatch(command: &Command, env: &Environment, log: &Log) -> Result<(), Failu
             scene,
             restart,
             watchdog,
+            max_memory,
+            verbose,
         } => {
             let watchdog = match watchdog {
-                Some(s) if !(s.is_finite() && *s > 0.0) => {
+                Some(s) if !(s.is_finite() && *s > 0.0 && *s <= MAX_WATCHDOG) => {
                     return Err(invalid_argument(
                         "--watchdog",
-                        format!("must be a positive number of seconds, got {s}"),
+                        format!(
+                            "must be a positive number of seconds, at most {MAX_WATCHDOG:e} \
+                             (116 days), got {s}"
+                        ),
                     ))
                 }
                 Some(s) => Some(std::time::Duration::from_secs_f64(*s)),
@@ -203,7 +235,10 @@ fn dispatch(command: &Command, env: &Environment, log: &Log) -> Result<(), Failu
                 }
             }
             let scene = load_scene(scene.as_deref(), env, &limits)?;
-            run_command(&scene, restart.as_deref(), watchdog, env, log)
+            let estimate = memory_gate(&scene, Costed::Run, env, *max_memory)?;
+            log.info(format_args!("memory: {estimate}"));
+            let log = log.verbose(*verbose);
+            run_command(&scene, restart.as_deref(), watchdog, env, &log)
         }
         Command::Check { scene, ranks } => {
             let limits = match ranks {
@@ -214,18 +249,93 @@ fn dispatch(command: &Command, env: &Environment, log: &Log) -> Result<(), Failu
             let scene = load_scene(Some(scene), env, &limits)?;
             check(&scene, &limits, env)
         }
-        Command::Forces { scene, json } => {
+        Command::Forces {
+            scene,
+            json,
+            max_memory,
+        } => {
             let scene = load_scene(Some(scene), env, &limits)?;
+            memory_gate(&scene, Costed::Forces, env, *max_memory)?;
             forces(&scene, env, *json)
         }
-        Command::Velocities { scene, json } => {
+        Command::Velocities {
+            scene,
+            json,
+            max_memory,
+        } => {
             let scene = load_scene(Some(scene), env, &limits)?;
+            memory_gate(&scene, Costed::Velocities, env, *max_memory)?;
             velocities(&scene, env, *json)
         }
-        Command::Bench { what, cells, plots } => {
-            bench(what.as_deref(), cells.as_deref(), plots.as_deref(), env)
-        }
+        Command::Bench {
+            what,
+            cells,
+            plots,
+            max_memory,
+        } => bench(
+            what.as_deref(),
+            cells.as_deref(),
+            plots.as_deref(),
+            *max_memory,
+            env,
+        ),
     }
+}
+
+/// The memory this rank may use: the machine's share (collective: counts the ranks on
+/// this node) and `--max-memory`, with what limits it.
+fn memory_limit(env: &Environment, max_memory: Option<f64>) -> Option<(f64, String)> {
+    let machine = machine_share(env.comm().ranks_on_node());
+    let cap = max_memory.map(|m| (m, format!("--max-memory {}", Bytes(m))));
+    match (machine, cap) {
+        (Some(a), Some(c)) if c.0 < a.bytes => Some(c),
+        (Some(a), _) => Some((a.bytes, a.source)),
+        (None, c) => c,
+    }
+}
+
+/// Refuses (invalid input, nothing written) a command whose estimated peak memory per rank
+/// exceeds what some rank may use. Collective: every rank takes the least limit of all, so
+/// all decide alike.
+fn memory_gate(
+    scene: &Scene,
+    command: Costed,
+    env: &Environment,
+    max_memory: Option<f64>,
+) -> Result<Estimate, Failure> {
+    let comm = env.comm();
+    let estimate = memory::estimate(scene, command, comm.size());
+    let local = memory_limit(env, max_memory);
+    let least = comm.min(local.as_ref().map_or(f64::INFINITY, |l| l.0));
+    if estimate.peak() <= least {
+        return Ok(estimate);
+    }
+    let why = match &local {
+        Some((bytes, source)) if *bytes == least => format!("{} ({source})", Bytes(*bytes)),
+        // Another rank (on this node, reading a moment apart, or on another) has less.
+        Some((bytes, source)) => format!(
+            "{}, the least of all ranks (this rank: {}, {source})",
+            Bytes(least),
+            Bytes(*bytes)
+        ),
+        None => format!("{}, the least of all ranks", Bytes(least)),
+    };
+    let key = match max_memory {
+        Some(m) if m == least => "--max-memory",
+        _ => "memory",
+    };
+    Err(Failure::Invalid(SceneErrors {
+        source: scene.source.clone(),
+        errors: vec![SceneError::new(
+            key,
+            None,
+            format!(
+                "the estimated peak of `depsim {estimate}` exceeds the {why} a rank may use; \
+                 use more ranks (or nodes), fewer cells, or a shorter [solver] \
+                 electric_restart"
+            ),
+        )],
+    }))
 }
 
 fn invalid_argument(arg: &str, message: impl Into<String>) -> Failure {
@@ -267,11 +377,36 @@ pub fn load_scene(
     Ok(Scene::from_toml(&body, &source, limits)?)
 }
 
-/// `depsim check`: the scene is valid; say what it holds.
+/// `depsim check`: the scene is valid; say what it holds and the memory each command
+/// would need per rank, against what a rank may use here.
 pub fn check(scene: &Scene, limits: &Limits, env: &Environment) -> Result<(), Failure> {
+    let estimates: Vec<Estimate> = [Costed::Run, Costed::Velocities, Costed::Forces]
+        .into_iter()
+        .map(|c| memory::estimate(scene, c, limits.ranks))
+        .collect();
+    // This machine's share for the ranks of the run checked for, as if all ran here.
+    let here = machine_share(limits.ranks.max(env.comm().ranks_on_node()));
     if env.comm().is_root() {
+        let mut out = std::io::stdout();
         // A closed stdout (`| head -0`) is not worth a panic.
-        let _ = writeln!(std::io::stdout(), "{}", CheckReport { scene, limits });
+        let _ = writeln!(out, "{}", CheckReport { scene, limits });
+        for e in &estimates {
+            let _ = writeln!(out, "memory: {e}");
+        }
+        if let Some(a) = &here {
+            let _ = writeln!(out, "memory available per rank here: {a}");
+            for e in estimates.iter().filter(|e| e.peak() > a.bytes) {
+                let _ = writeln!(
+                    out,
+                    "warning: `depsim {}` on {} rank(s) here would be refused: {} per rank \
+                     estimated, {} available",
+                    e.command.name(),
+                    limits.ranks,
+                    Bytes(e.peak()),
+                    Bytes(a.bytes)
+                );
+            }
+        }
     }
     Ok(())
 }
@@ -345,6 +480,7 @@ pub fn bench(
     what: Option<&str>,
     cells: Option<&[usize]>,
     plots: Option<&Path>,
+    max_memory: Option<f64>,
     env: &Environment,
 ) -> Result<(), Failure> {
     use crate::app::bench;
@@ -364,18 +500,29 @@ pub fn bench(
     if let Some(&n) = cells
         .unwrap_or_default()
         .iter()
-        .find(|&&n| n < 32 || n % 8 != 0)
+        .find(|&&n| !(32..=MAX_BENCH_CELLS).contains(&n) || n % 8 != 0)
     {
         return Err(invalid_argument(
             "--cells",
-            format!("{n} cells: each grid needs at least 32 cells per side, a multiple of 8"),
+            format!(
+                "{n} cells: each grid needs 32 to {MAX_BENCH_CELLS} cells per side, a \
+                 multiple of 8"
+            ),
         ));
+    }
+    // Every grid of every benchmark asked for is checked, and must fit, before any runs.
+    let comm = env.comm();
+    for (kind, default) in &kinds {
+        for &n in cells.unwrap_or(default) {
+            let (scene, command) = bench::memory_scene(kind, n)
+                .map_err(|e| invalid_argument("--cells", format!("{n} cells: {e}")))?;
+            memory_gate(&scene, command, env, max_memory)?;
+        }
     }
     if let Some(dir) = plots {
         std::fs::create_dir_all(dir)
             .map_err(|e| invalid_argument("--plots", format!("{}: {e}", dir.display())))?;
     }
-    let comm = env.comm();
     for (kind, default) in kinds {
         let cells = cells.unwrap_or(default);
         let (table, points, error_label) = match kind {

@@ -6,10 +6,12 @@
 //! [`crate::dynamics`] (time stepping) and [`crate::io`] (files); [`mod@bench`] the solver
 //! benchmarks of `depsim bench`. Only this layer talks to the user.
 
+pub mod available_memory;
 pub mod bench;
 pub mod cli;
 pub mod commands;
 pub mod log;
+pub mod memory;
 pub mod phases;
 pub mod summary;
 pub mod watchdog;

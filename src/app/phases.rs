@@ -71,6 +71,21 @@ impl fmt::Display for PhaseCosts {
     }
 }
 
+impl PhaseCosts {
+    /// One short line: wall time and the shares of the three phases.
+    pub fn brief(&self) -> String {
+        let pct = |x: f64| 100.0 * x / self.wall.max(1e-300);
+        format!(
+            "{:.1} s wall: electric {:.0}%, hydro {:.0}%, output {:.0}%, communication {:.0}%",
+            self.wall,
+            pct(self.electric.seconds),
+            pct(self.hydro.seconds),
+            pct(self.output),
+            pct(self.comm.total())
+        )
+    }
+}
+
 /// Phase clock of a run: [`PhaseClock::lap`] gives the costs since the previous lap,
 /// [`PhaseClock::total`] since the start.
 #[derive(Debug)]

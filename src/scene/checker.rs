@@ -55,6 +55,46 @@ impl<'a> Checker<'a> {
         }
     }
 
+    /// `v` (finite, already checked against its lower bound) at most `max`; `why` says
+    /// what the bound is.
+    pub(super) fn at_most(
+        &mut self,
+        path: &str,
+        v: f64,
+        max: f64,
+        unit: &str,
+        why: &str,
+    ) -> Option<f64> {
+        if v <= max {
+            Some(v)
+        } else {
+            self.err(
+                path,
+                format!("must be at most {max}{unit} ({why}), got {v}{unit}"),
+            );
+            None
+        }
+    }
+
+    /// An integer in `lo..=hi`; `why` says what the upper bound is.
+    pub(super) fn count(
+        &mut self,
+        path: &str,
+        v: i64,
+        (lo, hi): (i64, i64),
+        why: &str,
+    ) -> Option<usize> {
+        if (lo..=hi).contains(&v) {
+            Some(v as usize)
+        } else if v < lo {
+            self.err(path, format!("must be at least {lo}, got {v}"));
+            None
+        } else {
+            self.err(path, format!("must be at most {hi} ({why}), got {v}"));
+            None
+        }
+    }
+
     pub(super) fn positive_or(
         &mut self,
         path: &str,

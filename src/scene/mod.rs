@@ -146,6 +146,12 @@ pub struct SolverParams {
     pub fluid_tolerance: f64,
     /// Iteration cap of each Krylov solve.
     pub max_iterations: usize,
+    /// GMRES restart length of the electric interface system: it keeps at most this many
+    /// basis vectors, each with a grid field.
+    pub electric_restart: usize,
+    /// GMRES restart length of the rigid-body constraint system (vectors of two numbers per
+    /// marker and three per particle).
+    pub fluid_restart: usize,
 }
 
 /// A validated scene, SI units throughout.

@@ -6,6 +6,7 @@
 
 use super::checker::{Checker, UM};
 use super::raw::{RawParticle, RawShape};
+use super::validate::MAX_ANGLE_DEG;
 use super::{ParticleInfo, ShapeKind};
 use crate::geometry::{Circle, Ellipse, Pose, Shape};
 use crate::grid::Grid;
@@ -78,7 +79,21 @@ fn semi_axes(
 fn particle(c: &mut Checker, i: usize, p: &RawParticle, grid: Option<&Grid>) -> Checked {
     let shape = c.required(&key(i, "shape"), p.shape, "\"circle\" or \"ellipse\"");
     let axes = semi_axes(c, i, shape, p);
-    let angle = c.finite(&key(i, "angle"), p.angle.unwrap_or(0.0));
+    let angle = c
+        .finite(&key(i, "angle"), p.angle.unwrap_or(0.0))
+        .and_then(|a| {
+            if a.abs() <= MAX_ANGLE_DEG {
+                Some(a)
+            } else {
+                c.err(
+                    &key(i, "angle"),
+                    format!(
+                        "must lie within ±{MAX_ANGLE_DEG} degrees (a turn either way), got {a}"
+                    ),
+                );
+                None
+            }
+        });
     let center = c
         .required(&key(i, "center"), p.center.as_deref(), "[x, y] in µm")
         .and_then(|v| c.finite_pair(&key(i, "center"), v));

@@ -152,4 +152,8 @@ pub struct RawSolver {
     pub electric_tolerance: Option<f64>,
     pub fluid_tolerance: Option<f64>,
     pub max_iterations: Option<i64>,
+    /// GMRES restart lengths (basis vectors kept) of the electric interface and the
+    /// rigid-body constraint systems.
+    pub electric_restart: Option<i64>,
+    pub fluid_restart: Option<i64>,
 }

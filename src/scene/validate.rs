@@ -15,10 +15,44 @@ use crate::physics::electrostatics::resolution::MIN_GAP_CELLS;
 use crate::physics::{check_conductivity, ElectricParams, FluidModel, FluidParams, NetFlux};
 use decomposition::Partition;
 
-/// Largest cell count per axis (memory, not numerics, is the limit).
+/// Largest cell count per axis; whether the grid fits in memory is the memory estimate's
+/// business (`app::memory`), checked before anything is allocated.
 pub const MAX_CELLS: i64 = 1 << 20;
+/// Fewest cell rows: the Fourier Stokes solve couples two rows at least.
+pub const MIN_ROWS: i64 = 2;
 /// Relative round-off allowed between the x and y cell sizes.
 const SQUARE_TOLERANCE: f64 = 1e-9;
+/// Domain sides, µm: 1 nm to 1 m, the scales of a continuum electrokinetic model.
+pub const DOMAIN_UM: (f64, f64) = (1e-3, 1e6);
+/// Largest electrode potential magnitude, V. Forces go as V²: at 1e300 V the Poisson data
+/// overflowed and the solve returned zero forces.
+pub const MAX_POTENTIAL: f64 = 1e9;
+/// Most output and checkpoint times in a run: file names carry 6 digits, and every output's
+/// particle states stay in memory for the summary.
+pub const MAX_OUTPUTS: f64 = 1e6;
+/// Most time steps a run may need at its largest step: beyond 1e9 steps `t + Δt` no longer
+/// advances `t` (a step of 1e-9 of the largest is the smallest the stepper takes).
+pub const MAX_STEPS: f64 = 1e9;
+/// Largest rotation bound per step, degrees: half a turn is the largest rotation there is.
+pub const MAX_ROTATION_DEG: f64 = 180.0;
+/// Largest orientation angle magnitude, degrees (a turn either way; larger values only lose
+/// precision).
+pub const MAX_ANGLE_DEG: f64 = 360.0;
+/// Tightest solver tolerance: below it double-precision round-off is the floor (measured
+/// at 64²: 1e-16 was out of reach of both solves, 1e-13 converged).
+pub const MIN_TOLERANCE: f64 = 1e-13;
+/// Iteration cap of a Krylov solve: counts are grid-independent (3–42 measured), so a solve
+/// that needs more than this has failed.
+pub const MAX_ITERATIONS: i64 = 10_000;
+/// Longest GMRES restart length: modified Gram–Schmidt keeps a basis orthogonal to a few
+/// hundred vectors, and each electric vector is a whole grid field.
+pub const MAX_RESTART: i64 = 1000;
+/// Default GMRES restart length of the electric interface system (each basis vector holds
+/// a grid field; cold solves of the paper's cases take 5–9 iterations, of 256 particles 11).
+pub const DEFAULT_ELECTRIC_RESTART: i64 = 12;
+/// Default GMRES restart length of the rigid-body constraint system (basis vectors of two
+/// numbers per marker; 15–42 iterations measured, 1024 bodies included).
+pub const DEFAULT_FLUID_RESTART: i64 = 60;
 
 pub fn validate(
     raw: &RawScene,
@@ -31,10 +65,14 @@ pub fn validate(
     let electric = electric(&mut c, raw.electric.as_ref());
     let fluid = fluid(&mut c, raw.fluid.as_ref());
     let (particles, info) = particles(&mut c, raw.particles.as_deref().unwrap_or(&[]), &grid);
-    let h = grid.as_ref().map(|g| g.h);
-    let time = time(&mut c, raw.time.as_ref(), h);
+    let time = time(&mut c, raw.time.as_ref(), grid.as_ref());
     let output = output(&mut c, raw.output.as_ref());
-    let repulsion = repulsion(&mut c, raw.repulsion.as_ref(), h);
+    let (time, output) = match (time, output) {
+        (Some(t), Some(o)) if counts(&mut c, &t, &o) => (Some(t), Some(o)),
+        (Some(_), Some(_)) => (None, None),
+        other => other,
+    };
+    let repulsion = repulsion(&mut c, raw.repulsion.as_ref(), grid.as_ref());
     let solver = solver(&mut c, raw.solver.as_ref());
     Some(Scene {
         grid: grid?,
@@ -54,8 +92,19 @@ pub fn validate(
 fn domain(c: &mut Checker, d: Option<&RawDomain>, limits: &Limits) -> Option<Grid> {
     let empty = RawDomain::default();
     let d = d.unwrap_or(&empty);
-    let width = c.positive_or("domain.width", d.width, 150.0, " µm");
-    let height = c.positive_or("domain.height", d.height, 150.0, " µm");
+    let side = |c: &mut Checker, key: &str, v: Option<f64>| {
+        let v = c.positive_or(key, v, 150.0, " µm")?;
+        if v < DOMAIN_UM.0 {
+            c.err(
+                key,
+                format!("must be at least {} µm (1 nm), got {v} µm", DOMAIN_UM.0),
+            );
+            return None;
+        }
+        c.at_most(key, v, DOMAIN_UM.1, " µm", "1 m")
+    };
+    let width = side(c, "domain.width", d.width);
+    let height = side(c, "domain.height", d.height);
     let cells = c.required(
         "domain.cells",
         d.cells.as_deref(),
@@ -70,6 +119,22 @@ fn domain(c: &mut Checker, d: Option<&RawDomain>, limits: &Limits) -> Option<Gri
                     c.err(
                         "domain.cells",
                         format!("cells in {axis} must be positive, got {n}"),
+                    );
+                    ok = false;
+                } else if axis == "y" && n < MIN_ROWS {
+                    c.err(
+                        "domain.cells",
+                        format!("{n} cell in y: the Stokes solve needs at least {MIN_ROWS} rows"),
+                    );
+                    ok = false;
+                } else if axis == "x" && (n as usize) < limits.min_columns {
+                    c.err(
+                        "domain.cells",
+                        format!(
+                            "{n} cells in x: every rank needs at least {} columns (the electric \
+                             solver's stencil reach)",
+                            limits.min_columns
+                        ),
                     );
                     ok = false;
                 } else if n > MAX_CELLS {
@@ -108,8 +173,31 @@ fn domain(c: &mut Checker, d: Option<&RawDomain>, limits: &Limits) -> Option<Gri
 fn electric(c: &mut Checker, e: Option<&RawElectric>) -> Option<ElectricParams> {
     let empty = RawElectric::default();
     let e = e.unwrap_or(&empty);
-    let left = c.finite("electric.left_potential", e.left_potential.unwrap_or(-0.5));
-    let right = c.finite("electric.right_potential", e.right_potential.unwrap_or(0.5));
+    let potential = |c: &mut Checker, key: &str, v: f64| {
+        let v = c.finite(key, v)?;
+        if v.abs() <= MAX_POTENTIAL {
+            Some(v)
+        } else {
+            c.err(
+                key,
+                format!(
+                    "must lie within ±{MAX_POTENTIAL:e} V (forces go as the square of the \
+                     potential), got {v} V"
+                ),
+            );
+            None
+        }
+    };
+    let left = potential(
+        c,
+        "electric.left_potential",
+        e.left_potential.unwrap_or(-0.5),
+    );
+    let right = potential(
+        c,
+        "electric.right_potential",
+        e.right_potential.unwrap_or(0.5),
+    );
     Some(ElectricParams {
         left_potential: left?,
         right_potential: right?,
@@ -152,7 +240,10 @@ fn fluid(c: &mut Checker, f: Option<&RawFluid>) -> Option<FluidParams> {
 /// Default local error tolerance per step, in cells.
 pub const DEFAULT_TOLERANCE_CELLS: f64 = 5e-2;
 
-fn time(c: &mut Checker, t: Option<&RawTime>, h: Option<f64>) -> Option<TimeParams> {
+fn time(c: &mut Checker, t: Option<&RawTime>, grid: Option<&Grid>) -> Option<TimeParams> {
+    let h = grid.map(|g| g.h);
+    let nx = grid.map(|g| g.nx);
+    let width = grid.map(|g| g.width);
     let empty = RawTime::default();
     let t = t.unwrap_or(&empty);
     let end = c.positive_or("time.end", t.end, 5.0, " s");
@@ -162,7 +253,28 @@ fn time(c: &mut Checker, t: Option<&RawTime>, h: Option<f64>) -> Option<TimePara
         None => Some(f64::INFINITY),
     };
     let disp = c.positive_or("time.max_displacement", t.max_displacement, 0.5, " cells");
-    let rot = c.positive_or("time.max_rotation", t.max_rotation, 2.0, " degrees");
+    // Unknown while the domain is invalid (then no scene is built).
+    let disp = match (disp, nx) {
+        (Some(v), Some(nx)) => c.at_most(
+            "time.max_displacement",
+            v,
+            nx as f64,
+            " cells",
+            "the domain's width: a larger bound bounds nothing",
+        ),
+        (v, _) => v,
+    };
+    let rot = c
+        .positive_or("time.max_rotation", t.max_rotation, 2.0, " degrees")
+        .and_then(|v| {
+            c.at_most(
+                "time.max_rotation",
+                v,
+                MAX_ROTATION_DEG,
+                " degrees",
+                "half a turn is the largest rotation",
+            )
+        });
     let cfl = c.positive_or("time.cfl", t.cfl, 0.5, "");
     let cfl = match cfl {
         Some(v) if v > 1.0 => {
@@ -175,7 +287,19 @@ fn time(c: &mut Checker, t: Option<&RawTime>, h: Option<f64>) -> Option<TimePara
         v => v,
     };
     let tolerance = match t.tolerance {
-        Some(v) => c.positive("time.tolerance", v, " µm").map(|v| v * UM),
+        Some(v) => c
+            .positive("time.tolerance", v, " µm")
+            .and_then(|v| match width {
+                Some(w) => c.at_most(
+                    "time.tolerance",
+                    v,
+                    w / UM,
+                    " µm",
+                    "the domain's width: a larger tolerance controls nothing",
+                ),
+                None => Some(v),
+            })
+            .map(|v| v * UM),
         // Unknown while the domain is invalid (then no scene is built).
         None => Some(h.map_or(0.0, |h| DEFAULT_TOLERANCE_CELLS * h)),
     };
@@ -192,6 +316,33 @@ fn time(c: &mut Checker, t: Option<&RawTime>, h: Option<f64>) -> Option<TimePara
             RawScheme::BogackiShampine => TimeScheme::BogackiShampine,
         },
     })
+}
+
+/// What `[time]` and `[output]` ask for together stays countable: at most [`MAX_STEPS`]
+/// steps of `max_step` and [`MAX_OUTPUTS`] output and checkpoint times.
+fn counts(c: &mut Checker, t: &TimeParams, o: &OutputParams) -> bool {
+    let mut ok = true;
+    let mut bound = |c: &mut Checker, key: &str, every: f64, max: f64, what: &str| {
+        let n = t.end / every;
+        if n > max {
+            c.err(
+                key,
+                format!(
+                    "{every} s asks for {n:.3e} {what} up to time.end = {} s, more than the \
+                     {max:e} a run can take; raise it to at least {:e} s",
+                    t.end,
+                    t.end / max
+                ),
+            );
+            ok = false;
+        }
+    };
+    bound(c, "time.max_step", t.max_step, MAX_STEPS, "steps");
+    bound(c, "output.every", o.every, MAX_OUTPUTS, "outputs");
+    if let Some(k) = o.checkpoint_every {
+        bound(c, "output.checkpoint_every", k, MAX_OUTPUTS, "checkpoints");
+    }
+    ok
 }
 
 fn output(c: &mut Checker, o: Option<&RawOutput>) -> Option<OutputParams> {
@@ -219,7 +370,12 @@ fn output(c: &mut Checker, o: Option<&RawOutput>) -> Option<OutputParams> {
     })
 }
 
-fn repulsion(c: &mut Checker, r: Option<&RawRepulsion>, h: Option<f64>) -> Option<RepulsionParams> {
+fn repulsion(
+    c: &mut Checker,
+    r: Option<&RawRepulsion>,
+    grid: Option<&Grid>,
+) -> Option<RepulsionParams> {
+    let h = grid.map(|g| g.h);
     let empty = RawRepulsion::default();
     let r = r.unwrap_or(&empty);
     let strength = c
@@ -239,6 +395,17 @@ fn repulsion(c: &mut Checker, r: Option<&RawRepulsion>, h: Option<f64>) -> Optio
         Some(v) => c
             .positive("repulsion.range", v, " µm")
             .and_then(|v| range_beyond_solver_gap(c, v, h))
+            .and_then(|v| match grid {
+                Some(g) => c.at_most(
+                    "repulsion.range",
+                    v,
+                    0.5 * g.width.min(g.height) / UM,
+                    " µm",
+                    "half the domain's smaller side: beyond it every particle repels every \
+                     other and both walls",
+                ),
+                None => Some(v),
+            })
             .map(|v| v * UM),
         // Four grid cells: the electric solver needs gaps of at least 2 cells between particles
         // and 3 to the walls, so the repulsion must hold them off before that. Unknown while
@@ -279,28 +446,52 @@ fn solver(c: &mut Checker, s: Option<&RawSolver>) -> Option<SolverParams> {
     let s = s.unwrap_or(&empty);
     let tolerance = |c: &mut Checker, key: &str, v: Option<f64>, default: f64| {
         let v = c.finite(key, v.unwrap_or(default))?;
-        if v > 0.0 && v < 1.0 {
+        if (MIN_TOLERANCE..1.0).contains(&v) {
             Some(v)
         } else {
-            c.err(key, format!("must lie strictly between 0 and 1, got {v}"));
+            c.err(
+                key,
+                format!(
+                    "must lie in [{MIN_TOLERANCE:e}, 1) (below {MIN_TOLERANCE:e} round-off is \
+                     the floor), got {v}"
+                ),
+            );
             None
         }
     };
     let et = tolerance(c, "solver.electric_tolerance", s.electric_tolerance, 1e-7);
     let ft = tolerance(c, "solver.fluid_tolerance", s.fluid_tolerance, 1e-8);
-    let it = match s.max_iterations.unwrap_or(500) {
-        n if n > 0 => Some(n as usize),
-        n => {
-            c.err(
-                "solver.max_iterations",
-                format!("must be positive, got {n}"),
-            );
-            None
-        }
+    let it = c.count(
+        "solver.max_iterations",
+        s.max_iterations.unwrap_or(500),
+        (1, MAX_ITERATIONS),
+        "iteration counts do not grow with the grid: a solve that needs more has failed",
+    );
+    let restart = |c: &mut Checker, key: &str, v: Option<i64>, default: i64| {
+        c.count(
+            key,
+            v.unwrap_or(default),
+            (1, MAX_RESTART),
+            "a GMRES basis loses its orthogonality long before",
+        )
     };
+    let er = restart(
+        c,
+        "solver.electric_restart",
+        s.electric_restart,
+        DEFAULT_ELECTRIC_RESTART,
+    );
+    let fr = restart(
+        c,
+        "solver.fluid_restart",
+        s.fluid_restart,
+        DEFAULT_FLUID_RESTART,
+    );
     Some(SolverParams {
         electric_tolerance: et?,
         fluid_tolerance: ft?,
         max_iterations: it?,
+        electric_restart: er?,
+        fluid_restart: fr?,
     })
 }

@@ -36,6 +36,22 @@ fn bench_scene(comm: &Comm, text: &str, name: &str) -> Result<Scene, Error> {
     Ok(scene)
 }
 
+/// The scene and command whose memory stands for benchmark `kind` on `n`² cells: the default
+/// scene with its grid set to `n`² (its particles are not checked against the grid: they
+/// change only the small per-body terms), electrostatics only for `electric`, one coupled
+/// evaluation for `hydro` and `coupled`, a run for `run`.
+pub fn memory_scene(kind: &str, n: usize) -> Result<(Scene, crate::app::memory::Command), Error> {
+    use crate::app::memory::Command;
+    let mut scene = Scene::from_toml(DEFAULT_SCENE, "the benchmark scene", &Limits::serial())?;
+    scene.grid = crate::grid::Grid::new(scene.grid.width, scene.grid.height, n, n);
+    let command = match kind {
+        "electric" => Command::Forces,
+        "run" => Command::Run,
+        _ => Command::Velocities,
+    };
+    Ok((scene, command))
+}
+
 /// The benchmarks `depsim bench WHAT` knows, and the grids each measures by default.
 pub const KINDS: [(&str, &[usize]); 4] = [
     ("electric", &[64, 128, 256]),

@@ -137,12 +137,16 @@ fn draw(
         &scene.particles,
         sol,
         title,
-        Some(view(scene)),
+        view(scene),
     )
 }
 
-/// A square view on the particles with a margin of their largest size, inside the domain.
-fn view(scene: &Scene) -> [f64; 4] {
+/// A square view on the particles with a margin of their largest size, inside the domain;
+/// `None` (the whole domain) without particles.
+fn view(scene: &Scene) -> Option<[f64; 4]> {
+    if scene.particles.is_empty() {
+        return None;
+    }
     let g = &scene.grid;
     let r = scene
         .particles
@@ -167,5 +171,5 @@ fn view(scene: &Scene) -> [f64; 4] {
         [lo, lo + 2.0 * half]
     };
     let ([a, b], [c, d]) = (clamp(cx, g.width), clamp(cy, g.height));
-    [a, b, c, d]
+    Some([a, b, c, d])
 }

@@ -29,6 +29,7 @@ pub fn electric_options(scene: &Scene) -> ElectricOptions {
         rtol: scene.solver.electric_tolerance,
         poisson_rtol: scene.solver.electric_tolerance * 1e-2,
         max_iters: scene.solver.max_iterations,
+        restart: scene.solver.electric_restart,
         ..ElectricOptions::default()
     }
 }
@@ -39,6 +40,7 @@ pub fn hydro_options(scene: &Scene) -> HydroOptions {
         rtol: scene.solver.fluid_tolerance,
         stokes_rtol: scene.solver.fluid_tolerance * 1e-2,
         max_iterations: scene.solver.max_iterations,
+        restart: scene.solver.fluid_restart,
         ..HydroOptions::default()
     }
 }

@@ -33,6 +33,10 @@ use std::time::Duration;
 
 type Model<'c> = CoupledModel<ElectricForces<'c>, FluidMobility<'c>>;
 
+/// The run's log in its output directory: every log line, the per-output phase costs, the
+/// summary (appended to on restart).
+pub const LOG_NAME: &str = "run.log";
+
 /// The stepper limits of a scene: the `[time]` bounds and local error tolerance (by default
 /// 5e-2 cells per step). Measured on case 2c at 256² to t = 1 s (docs/dynamics.md): against displacement bound
 /// 0.25 cells and tolerance 1e-2 cells, the defaults (0.5, 5e-2) moved the final positions by
@@ -92,6 +96,10 @@ pub fn simulate(
         std::fs::create_dir_all(&dir).map_err(|e| format!("{}: {e}", dir.display()))?;
     }
     comm.barrier();
+    // Every line of the run, the per-output phase costs included, also goes to its log.
+    let log = &log
+        .with_file(&dir.join(LOG_NAME))
+        .map_err(|e| format!("{}: {e}", dir.join(LOG_NAME).display()))?;
     let slab = slab_grid(scene, comm)?;
     let mut model = coupled_model(scene, comm, &slab)?;
     let mut stepper = stepper(scene);
@@ -127,7 +135,8 @@ pub fn simulate(
         let re = reynolds_number(scene, &evals);
         log.info(model.mobility.choose(scene.fluid.model, re, 0.0));
     }
-    let progress = log.progress(scene.time.end);
+    let start = checkpoint.as_ref().map_or(0.0, |ck| ck.header.time);
+    let progress = log.progress(start, scene.time.end);
     let dog = watchdog.map(|limit| Watchdog::start(limit, comm.rank()));
     let beat = || {
         if let Some(d) = &dog {
@@ -151,7 +160,7 @@ pub fn simulate(
                 } else {
                     "Stokes"
                 };
-                log.info(format_args!(
+                progress.info(format_args!(
                     "fluid model: {kind} (as in the checkpoint; particle Reynolds number {:.1e})",
                     reynolds_number(scene, evals)
                 ));
@@ -173,33 +182,39 @@ pub fn simulate(
             }
             clock.output += t_out.elapsed().as_secs_f64();
             let lap = clock.lap(comm, model.forces.cost, model.mobility.cost);
-            progress.info(format_args!(
+            progress.detail(format_args!(
                 "t = {} s, {} evaluations: {lap}",
                 OutputTime(t),
                 model.evaluations
             ));
+            progress.set_evaluations(model.evaluations);
             index += 1;
             beat();
             Ok(())
         },
         |t| {
             beat();
-            progress.set_time(t, 0.0)
+            progress.set_time(t)
         },
     )?;
     drop(dog);
     progress.finish();
-    log.info(format_args!(
-        "run total, {} evaluations: {}",
-        model.evaluations,
-        clock.total(comm, model.forces.cost, model.mobility.cost)
+    let total = clock.total(comm, model.forces.cost, model.mobility.cost);
+    log.detail(format_args!(
+        "run total, {} evaluations: {total}",
+        model.evaluations
     ));
-    if scene.output.png && comm.is_root() && summary.history.len() > 1 {
+    // Nothing to plot without particles.
+    let plotted = !scene.particles.is_empty() && summary.history.len() > 1;
+    if scene.output.png && comm.is_root() && plotted {
         plots(&dir, &summary)?;
     }
-    if comm.is_root() {
-        eprint!("{}", summary::render(&summary));
-    }
+    log.text(&summary::render(&summary));
+    log.text(&format!(
+        "{}; every phase in {}\n",
+        total.brief(),
+        dir.join(LOG_NAME).display()
+    ));
     if let Some(t) = summary.stopped_at {
         log.info(format_args!(
             "stopped by a signal at t = {t} s after writing a checkpoint there; continue with \

@@ -56,6 +56,9 @@ pub struct ElectricOptions {
     /// `1e-16 N²` for an `N x N` grid (1e-10 at 1024²).
     pub poisson_rtol: f64,
     pub max_iters: usize,
+    /// GMRES restart length of the interface system: each of its basis vectors carries a
+    /// grid field (the potential it induces), so this bounds the solve's memory.
+    pub restart: usize,
     /// Control-point spacing along each boundary, in cells.
     pub control_spacing: f64,
     /// Compute the contour-integral cross-check.
@@ -74,6 +77,7 @@ impl std::fmt::Debug for ElectricOptions {
             .field("rtol", &self.rtol)
             .field("poisson_rtol", &self.poisson_rtol)
             .field("max_iters", &self.max_iters)
+            .field("restart", &self.restart)
             .field("control_spacing", &self.control_spacing)
             .field("contour", &self.contour)
             .field("inexact", &self.inexact)
@@ -88,6 +92,7 @@ impl Default for ElectricOptions {
             rtol: 1e-7,
             poisson_rtol: 1e-9,
             max_iters: 100,
+            restart: 100,
             control_spacing: 1.0,
             contour: true,
             inexact: true,

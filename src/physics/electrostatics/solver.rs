@@ -67,7 +67,8 @@ impl ElectricSolver {
         let b = boundary_rhs(slab, &layout, electric, &opts);
         let mut ub = Field::zeros(layout.clone());
         let rep = mg.solve(comm, &b, &mut ub, &opts.poisson_params());
-        if !rep.converged && rep.rhs_norm > 0.0 {
+        // `!= 0`, not `> 0`: a NaN norm (non-finite data) is a failure too.
+        if !rep.converged && rep.rhs_norm != 0.0 {
             return Err(ElectricError::PoissonNotConverged {
                 rtol: opts.poisson_rtol,
             });
@@ -151,7 +152,7 @@ impl ElectricSolver {
         p.rtol = rtol;
         let rep = self.mg.solve(comm, rhs, u, &p);
         u.fill_halo(comm);
-        *failed |= !rep.converged && rep.rhs_norm > 0.0;
+        *failed |= !rep.converged && rep.rhs_norm != 0.0;
         rep.iterations
     }
 
@@ -175,6 +176,10 @@ impl ElectricSolver {
         dq: &[Vec<f64>],
     ) -> Vec<f64> {
         let np = geo.controls.len();
+        if np == 0 {
+            // No particles, no charges (and no tuples to sum: every rank agrees on `np`).
+            return Vec::new();
+        }
         let own = self.layout.owned_x();
         let mut parts = vec![0.0; own.len() * np];
         for c in &geo.crossings.list {
@@ -290,7 +295,7 @@ impl ElectricSolver {
             rtol: self.opts.rtol,
             atol: 0.0,
             max_iters: self.opts.max_iters,
-            restart: self.opts.max_iters,
+            restart: self.opts.restart,
         };
         let mut inner = 0usize;
         let mut inner_failed = false;
@@ -327,7 +332,7 @@ impl ElectricSolver {
                 rtol: self.opts.poisson_rtol,
             });
         }
-        if !rep.converged && rep.rhs_norm > 0.0 {
+        if !rep.converged && rep.rhs_norm != 0.0 {
             return Err(ElectricError::NotConverged {
                 iterations: rep.iterations,
                 residual: rep.residual / rep.rhs_norm,

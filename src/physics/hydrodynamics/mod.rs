@@ -79,6 +79,9 @@ pub struct HydroOptions {
     /// iterative `StokesMethod::Multigrid` uses it: the default Fourier solve is direct.
     pub stokes_rtol: f64,
     pub max_iterations: usize,
+    /// GMRES restart length of the constraint solve (basis vectors of two numbers per
+    /// marker and three per body, replicated on every rank).
+    pub restart: usize,
     /// Preconditioner Stokeslet blob size and log cut-off, grid cells.
     pub blob: BlobModel,
 }
@@ -91,6 +94,7 @@ impl Default for HydroOptions {
             rtol: 1e-8,
             stokes_rtol: 1e-10,
             max_iterations: 200,
+            restart: 200,
             blob: BlobModel {
                 epsilon: 1.5,
                 cutoff: 16.0,
@@ -341,7 +345,7 @@ impl HydroSolver {
             rtol: self.options.rtol,
             atol: 0.0,
             max_iters: self.options.max_iterations,
-            restart: self.options.max_iterations.max(1),
+            restart: self.options.restart.max(1),
         };
         let mut x = std::mem::take(&mut self.warm);
         let tight = self.options.stokes_rtol;

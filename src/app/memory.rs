@@ -1,0 +1,561 @@
+//! Peak memory per rank of a command on a scene, estimated before anything is allocated,
+//! and the memory this rank may use (the machine's or the cgroup's, shared among the
+//! ranks on the node, or `--max-memory`).
+//!
+//! The estimate follows the program's structure, one term per thing that holds memory, so
+//! that a change to a solver changes one term (each term's comment names the code it
+//! follows). A command is a sequence of phases; what a phase holds is the memory that
+//! persists into it plus what it allocates itself, and the estimate is the largest phase:
+//!
+//! ```text
+//!   peak = base + max over phases of Σ (terms alive in the phase)
+//!
+//!   forces      electric set-up → electric solve → outputs
+//!   velocities  solver set-up → electric solve → rigid-body solve
+//!   run         as velocities, then at every evaluation the electric and rigid-body solves
+//!               with the previous solutions alive, and outputs and checkpoints
+//! ```
+//!
+//! Memory is counted when it is written: glibc keeps freed memory for reuse, so the peak
+//! resident set is the peak of the memory written and alive, while buffers allocated as
+//! zeros and never written (the Stokes solver's line-multigrid hierarchies and zero state,
+//! unused with the default Fourier solve) cost address space only.
+//!
+//! Units: bytes. `E` is one field of the electric solver on this rank (ghost width 5), `S`
+//! one field of the Stokes solver (ghost width 2). Counts of Krylov vectors follow the
+//! solver options: the restart lengths of the scene, and, for the multigrid-preconditioned
+//! Poisson solves (whose iteration counts do not depend on the grid), the iterations its
+//! contraction needs to reach the tolerance. Checked against the measured peak resident set
+//! size in `tests/memory_estimate.rs` and docs/performance.md ("Memory per rank").
+
+use crate::dynamics::stepper::{BodyState, Evaluation};
+use crate::geometry::symmetric_count;
+use crate::physics::electrostatics::mst::MarkerRecord;
+use crate::physics::electrostatics::GHOST as ELECTRIC_GHOST;
+use crate::physics::hydrodynamics::HydroOptions;
+use crate::physics::FluidModel;
+use crate::scene::{Scene, MIN_COLUMNS_PER_RANK};
+use crate::solvers::multigrid::coarsest;
+use crate::solvers::stokes::GHOST as STOKES_GHOST;
+use decomposition::Partition;
+use std::fmt;
+
+const F64: f64 = 8.0;
+const MIB: f64 = 1024.0 * 1024.0;
+
+/// What a process holds before any scene-sized allocation: the binary, the Rust and C
+/// runtimes, Open MPI and HDF5 with their buffers. Measured as the peak resident set of
+/// `depsim check` at 256²: 20–23 MiB on 1, 2 and 3 ranks.
+pub const BASE: f64 = 23.0 * MIB;
+
+/// Contraction of one multigrid-preconditioned FGMRES iteration of the Poisson solve: 7
+/// iterations reach a relative residual of 1e-9 on every grid (`depsim bench electric`,
+/// "plain Poisson its"), 0.052 per iteration.
+const POISSON_CONTRACTION: f64 = 0.052;
+
+/// Loosest relative tolerance of an inner Poisson solve
+/// (`ElectricSolver::inner_tolerance`).
+const LOOSEST_POISSON_RTOL: f64 = 1e-3;
+
+/// Fields a multigrid-preconditioned Poisson FGMRES of `k` iterations holds at once:
+/// the residual, `k + 1` Arnoldi and `k` preconditioned vectors, the product's output, the
+/// copy `Multigrid::apply` makes, and a V-cycle's residual and coarse-grid fields
+/// (1 + 4/3 of a fine field over the levels, rounded up).
+fn poisson_fields(k: f64) -> f64 {
+    1.0 + (k + 1.0) + k + 1.0 + 1.0 + 2.0
+}
+
+/// Iterations of a Poisson solve to the relative residual `rtol`.
+fn poisson_iterations(rtol: f64) -> f64 {
+    (rtol.ln() / POISSON_CONTRACTION.ln()).ceil().max(1.0)
+}
+
+/// Bytes of a control point's interface data, beyond its Krylov entries
+/// (`physics::electrostatics::geometry`): the least-squares fit of radius 2.6 cells (about
+/// 30 `FitPoint`s of 56 bytes), the curve data of `ControlPoints`, the grid-line crossings
+/// near it (about 2.5 per cell of boundary, 120 bytes each), and its Maxwell-stress marker
+/// record.
+fn control_point_bytes() -> f64 {
+    let fit = 30.0 * 56.0 + 48.0;
+    let curve = 5.0 * F64 + 2.0 * F64;
+    let crossings = 2.5 * 120.0;
+    fit + curve + crossings + std::mem::size_of::<MarkerRecord>() as f64
+}
+
+/// Which command the estimate is for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Command {
+    /// `depsim forces`: electrostatics only.
+    Forces,
+    /// `depsim velocities`: one coupled evaluation.
+    Velocities,
+    /// `depsim run`: the coupled dynamics with outputs and checkpoints.
+    Run,
+}
+
+impl Command {
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Forces => "forces",
+            Self::Velocities => "velocities",
+            Self::Run => "run",
+        }
+    }
+}
+
+/// One thing that holds memory in a phase.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Term {
+    pub what: String,
+    pub bytes: f64,
+}
+
+/// A stage of a command with the terms alive during it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Phase {
+    pub name: &'static str,
+    pub terms: Vec<Term>,
+}
+
+impl Phase {
+    pub fn bytes(&self) -> f64 {
+        self.terms.iter().map(|t| t.bytes).sum()
+    }
+}
+
+/// The estimate for one command on the rank that needs the most.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Estimate {
+    pub command: Command,
+    pub ranks: usize,
+    pub phases: Vec<Phase>,
+}
+
+impl Estimate {
+    /// The phase with the largest footprint.
+    pub fn peak_phase(&self) -> &Phase {
+        self.phases
+            .iter()
+            .max_by(|a, b| a.bytes().total_cmp(&b.bytes()))
+            .expect("every command has phases")
+    }
+
+    /// Peak resident memory per rank, bytes (the base included).
+    pub fn peak(&self) -> f64 {
+        BASE + self.peak_phase().bytes()
+    }
+}
+
+/// Sizes that the terms are built from, for the rank with the most grid columns.
+struct Sizes {
+    /// Global cells.
+    nx: usize,
+    ny: usize,
+    /// Largest slab (columns), row block and wavenumber block of any rank.
+    columns: usize,
+    rows: usize,
+    modes: usize,
+    /// One electric and one Stokes field on that rank, bytes.
+    e: f64,
+    s: f64,
+}
+
+impl Sizes {
+    fn new(scene: &Scene, ranks: usize) -> Self {
+        let (nx, ny) = (scene.grid.nx, scene.grid.ny);
+        let ranks = ranks.max(1);
+        let columns = Partition::new(nx, ranks, MIN_COLUMNS_PER_RANK)
+            .map(|p| (0..ranks).map(|r| p.range(r).len()).max().unwrap_or(nx))
+            .unwrap_or(nx.div_ceil(ranks));
+        let share = |n: usize| n.div_ceil(ranks);
+        let (ge, gs) = (2 * ELECTRIC_GHOST, 2 * STOKES_GHOST);
+        Self {
+            nx,
+            ny,
+            columns,
+            rows: share(ny),
+            modes: share(nx / 2 + 1),
+            e: ((columns + ge) * (ny + ge)) as f64 * F64,
+            s: ((columns + gs) * (ny + 1 + gs)) as f64 * F64,
+        }
+    }
+
+    /// All cells, bytes of one f64 each (a field gathered on one rank).
+    fn global(&self) -> f64 {
+        (self.nx * self.ny) as f64 * F64
+    }
+}
+
+fn term(what: impl Into<String>, bytes: f64) -> Term {
+    Term {
+        what: what.into(),
+        bytes,
+    }
+}
+
+fn fields(n: f64, of: f64, what: &str) -> Term {
+    let plural = if n == 1.0 { "" } else { "s" };
+    term(format!("{what} ({n} field{plural})"), n * of)
+}
+
+/// Terms of the electric solver (`physics::electrostatics`).
+struct Electric {
+    /// The electrode solution and the warm-start potential, kept between solves.
+    kept: Vec<Term>,
+    /// One solution (φ, E_x, E_y, |E| and the marker records), kept for the outputs.
+    solution: Vec<Term>,
+    /// What a solve allocates at its peak.
+    solve: Vec<Term>,
+    /// The coarsest level's dense LU (kept) and, while it is factorised, its dense operator.
+    coarse: Term,
+    /// The electrode solve of the set-up: its right-hand side, solution and Poisson FGMRES.
+    electrode: Term,
+}
+
+impl Electric {
+    fn new(scene: &Scene, z: &Sizes) -> Self {
+        let h = scene.grid.h;
+        // Control points, one per cell of boundary (`control_spacing` 1), on every rank.
+        let controls: f64 = scene
+            .particles
+            .iter()
+            .map(|p| symmetric_count(p.body.shape.perimeter() / h, 16) as f64)
+            .sum();
+        // The coarsest multigrid level is factorised densely, on every rank.
+        let (cx, cy) = coarsest(z.nx, z.ny);
+        let coarse = ((cx * cy) as f64).powi(2) * F64;
+        let rtol = scene.solver.electric_tolerance * 1e-2;
+        let tight = poisson_iterations(rtol);
+        let loose = poisson_iterations(LOOSEST_POISSON_RTOL.max(rtol));
+        let restart = scene
+            .solver
+            .electric_restart
+            .min(scene.solver.max_iterations) as f64;
+        // During the interface GMRES: its preconditioned vectors (a potential each), the
+        // correction right-hand side and the potential being solved for, and the Poisson
+        // FGMRES inside; the largest of the first iteration (tightest Poisson solve, no
+        // basis yet) and the last (full basis, loosest Poisson solve).
+        let first = 2.0 + poisson_fields(tight);
+        let last = restart + 2.0 + poisson_fields(loose);
+        let solve = if first >= last {
+            vec![fields(
+                first,
+                z.e,
+                &format!(
+                    "electric solve: correction, potential and a {tight}-iteration Poisson FGMRES"
+                ),
+            )]
+        } else {
+            vec![fields(
+                last,
+                z.e,
+                &format!(
+                    "electric solve: interface GMRES basis of {restart}, a {loose}-iteration \
+                     Poisson FGMRES"
+                ),
+            )]
+        };
+        let mut solve = solve;
+        // Region labels (u32 per cell of the slab and its ghosts) and the interface data.
+        solve.push(term(
+            "interface geometry: region labels",
+            ((z.columns + 2 * ELECTRIC_GHOST) * z.ny) as f64 * 4.0,
+        ));
+        solve.push(term(
+            format!("interface geometry: {controls} control points"),
+            controls * control_point_bytes(),
+        ));
+        // Interface GMRES: Arnoldi vectors of the jumps (replicated) and the Hessenberg.
+        solve.push(term(
+            "interface GMRES: jump vectors and Hessenberg matrix",
+            (2.0 * restart + 3.0) * controls * F64 + (restart + 1.0) * restart * F64,
+        ));
+        Self {
+            kept: vec![fields(
+                2.0,
+                z.e,
+                "electric: electrode solution and warm-start potential",
+            )],
+            solution: vec![
+                fields(4.0, z.e, "electric solution: φ, E_x, E_y, |E|"),
+                term(
+                    "electric solution: marker records",
+                    controls * std::mem::size_of::<MarkerRecord>() as f64,
+                ),
+            ],
+            solve,
+            coarse: term(
+                format!("multigrid: coarsest level ({cx} x {cy} cells) dense LU"),
+                coarse,
+            ),
+            electrode: fields(
+                2.0 + poisson_fields(tight),
+                z.e,
+                "electric set-up: electrode solve",
+            ),
+        }
+    }
+
+    fn coarse(&self) -> Term {
+        self.coarse.clone()
+    }
+}
+
+/// Terms of the rigid-body Stokes solver (`physics::hydrodynamics`, `solvers::stokes`).
+struct Hydro {
+    /// The Fourier factorisations: one banded LU per wavenumber of this rank.
+    factors: Term,
+    /// The Fourier solve's transpose buffers and spectra (kept from the first solve on),
+    /// the flow and spread-force work fields.
+    kept: Vec<Term>,
+    /// One solution's u, v, p.
+    solution: Term,
+    /// What a constraint solve allocates: the preconditioner, the GMRES basis, markers.
+    solve: Vec<Term>,
+    /// Navier–Stokes: the flow history and drive (added when the scene asks for it).
+    inertial: Vec<Term>,
+}
+
+impl Hydro {
+    fn new(scene: &Scene, z: &Sizes) -> Self {
+        let (nx, ny) = (z.nx as f64, z.ny as f64);
+        // `BandedLu` of 3 ny − 1 unknowns, 3 sub- and super-diagonals: 2·3 + 3 + 1 band
+        // columns, 3 multipliers and a pivot index per row.
+        let per_mode = (3.0 * ny - 1.0) * (10.0 + 3.0 + 1.0) * F64;
+        let factors = term(
+            format!("Stokes: Fourier factorisations ({} wavenumbers)", z.modes),
+            z.modes as f64 * per_mode,
+        );
+        // `fourier::Scratch`: send and receive buffers as large as the largest of the four
+        // transposes, the two force spectra and the three solution spectra of this rank's
+        // rows (complex).
+        let (cols, rows, modes) = (z.columns as f64, z.rows as f64, z.modes as f64);
+        let transpose = (2.0 * cols * ny)
+            .max(4.0 * rows * (nx / 2.0 + 1.0))
+            .max(6.0 * modes * ny)
+            .max(3.0 * rows * nx);
+        let kept = vec![
+            term("Stokes: Fourier transpose buffers", 2.0 * transpose * F64),
+            term("Stokes: Fourier spectra", 5.0 * rows * nx * 2.0 * F64),
+            fields(5.0, z.s, "rigid solve: flow and spread-force work"),
+        ];
+        let h = scene.grid.h;
+        let opts = HydroOptions::default();
+        let markers: Vec<f64> = scene
+            .particles
+            .iter()
+            .map(|p| {
+                symmetric_count(p.body.shape.perimeter() / (opts.marker_spacing * h), 16) as f64
+            })
+            .collect();
+        let total: f64 = markers.iter().sum();
+        let unknowns = 2.0 * total + 3.0 * markers.len() as f64;
+        let restart = scene.solver.fluid_restart.min(scene.solver.max_iterations) as f64;
+        // `RigidPreconditioner`: each body's 2n x 2n Cholesky factor and 2n x 3 block, and,
+        // while a body's block is built, its sampled mobility beside its factor.
+        let blocks: f64 = markers.iter().map(|n| (4.0 * n * n + 6.0 * n) * F64).sum();
+        let building = markers.iter().fold(0.0f64, |m, n| m.max(4.0 * n * n * F64));
+        let solve = vec![
+            term(
+                format!(
+                    "rigid preconditioner: {} bodies, {total} markers",
+                    markers.len()
+                ),
+                blocks + building,
+            ),
+            term(
+                format!("constraint GMRES: basis of {restart} (replicated)"),
+                ((2.0 * restart + 5.0) * unknowns + (restart + 1.0) * restart) * F64,
+            ),
+            // Marker positions, ids and interpolated velocities, a few dozen bytes each.
+            term("IB markers", total * 8.0 * F64),
+            fields(3.0, z.s, "rigid solve: the new flow"),
+        ];
+        let inertial = vec![
+            fields(
+                8.0,
+                z.s,
+                "Navier–Stokes: committed, previous and pending flows and the drive",
+            ),
+            term(
+                "Navier–Stokes: refactorised Fourier systems (a new shift each step)",
+                factors.bytes,
+            ),
+        ];
+        Self {
+            factors,
+            kept,
+            solution: fields(3.0, z.s, "rigid solution: u, v, p"),
+            solve,
+            inertial,
+        }
+    }
+}
+
+/// The outputs of `run` and `forces` (`io`): a field gathered whole on every rank for the
+/// picture, HDF5's copy of a field and MPI-IO's collective buffer, and on rank 0 the
+/// picture's pixels.
+fn output_terms(scene: &Scene, z: &Sizes) -> Vec<Term> {
+    // `io::figure`: a 640-pixel-high map, its width in the domain's proportion, margins
+    // and the colour bar; 3 bytes a pixel.
+    let g = &scene.grid;
+    let map_w = (640.0 * g.width / g.height).round().max(100.0);
+    vec![
+        term("picture: |E| gathered on every rank", z.global()),
+        term("picture: pixels", (280.0 + map_w) * 760.0 * 3.0),
+        term(
+            "HDF5: a field's owned values and MPI-IO's 16 MiB collective buffer",
+            (z.columns * z.ny) as f64 * F64 + 16.0 * MIB,
+        ),
+    ]
+}
+
+/// A checkpoint (`io::checkpoint`, `dynamics::time_loop`): the warm-start potential
+/// gathered whole on every rank, and on rank 0 the arrays and the file's bytes again.
+fn checkpoint_terms(z: &Sizes, inertial: bool) -> Vec<Term> {
+    let arrays = if inertial { 5.0 } else { 1.0 };
+    vec![term(
+        format!("checkpoint: {arrays} global array(s) gathered, then serialised on rank 0"),
+        2.0 * arrays * z.global(),
+    )]
+}
+
+/// Estimates the peak memory per rank of `command` on `scene` over `ranks` ranks.
+pub fn estimate(scene: &Scene, command: Command, ranks: usize) -> Estimate {
+    let z = Sizes::new(scene, ranks);
+    let el = Electric::new(scene, &z);
+    let with = |parts: &[&[Term]]| -> Vec<Term> { parts.concat() };
+    let coarse = [el.coarse()];
+    let mut operator = el.coarse();
+    operator.what = "multigrid: the coarsest level's dense operator, factorised".into();
+    let mut phases = vec![
+        Phase {
+            name: "multigrid set-up",
+            terms: vec![el.coarse(), operator],
+        },
+        Phase {
+            name: "electric set-up",
+            terms: vec![el.coarse(), el.electrode.clone()],
+        },
+    ];
+    if command == Command::Forces {
+        phases.push(Phase {
+            name: "electric solve",
+            terms: with(&[&coarse, &el.kept, &el.solve]),
+        });
+        phases.push(Phase {
+            name: "outputs",
+            terms: with(&[&coarse, &el.kept, &el.solution, &output_terms(scene, &z)]),
+        });
+        return Estimate {
+            command,
+            ranks,
+            phases,
+        };
+    }
+    let hy = Hydro::new(scene, &z);
+    let factors = [hy.factors.clone()];
+    // Navier–Stokes only when the scene asks for it (`auto` starts as Stokes and turns to
+    // Navier–Stokes only at a particle Reynolds number above 1e-2).
+    let inertial = command == Command::Run && scene.fluid.model == FluidModel::NavierStokes;
+    let ns: &[Term] = if inertial { &hy.inertial } else { &[] };
+    // The first evaluation: the Stokes factorisations exist before the first electric solve.
+    phases.push(Phase {
+        name: "first electric solve",
+        terms: with(&[&coarse, &factors, &el.kept, &el.solve]),
+    });
+    phases.push(Phase {
+        name: "first rigid-body solve",
+        terms: with(&[
+            &coarse,
+            &factors,
+            &el.kept,
+            &el.solution,
+            &hy.kept,
+            &hy.solve,
+        ]),
+    });
+    if command == Command::Run {
+        let solution = [hy.solution.clone()];
+        // Between evaluations: the solvers' state and the previous solutions, which stay
+        // alive until the new ones replace them.
+        let between = with(&[
+            &coarse,
+            &factors,
+            &el.kept,
+            &el.solution,
+            &hy.kept,
+            &solution,
+            ns,
+        ]);
+        phases.push(Phase {
+            name: "electric solve of a step",
+            terms: with(&[&between, &el.solve]),
+        });
+        phases.push(Phase {
+            name: "rigid-body solve of a step",
+            terms: with(&[&between, &hy.solve]),
+        });
+        let n = scene.particles.len() as f64;
+        let outputs = (scene.time.end / scene.output.every).floor() + 1.0;
+        let history = term(
+            format!("run history: {outputs} outputs of {n} particles"),
+            outputs
+                * n
+                * (std::mem::size_of::<BodyState>() + std::mem::size_of::<Evaluation>()) as f64,
+        );
+        let kept_all = with(&[&between, &[history]]);
+        phases.push(Phase {
+            name: "outputs",
+            terms: with(&[&kept_all, &output_terms(scene, &z)]),
+        });
+        if scene.output.checkpoint_every.is_some() {
+            phases.push(Phase {
+                name: "checkpoint",
+                terms: with(&[&kept_all, &checkpoint_terms(&z, inertial)]),
+            });
+        }
+    }
+    Estimate {
+        command,
+        ranks,
+        phases,
+    }
+}
+
+/// Bytes as MiB with one decimal (GiB from 10 GiB on).
+pub struct Bytes(pub f64);
+
+impl fmt::Display for Bytes {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let mib = self.0 / MIB;
+        if mib >= 10240.0 {
+            write!(f, "{:.1} GiB", mib / 1024.0)
+        } else {
+            write!(f, "{mib:.1} MiB")
+        }
+    }
+}
+
+impl fmt::Display for Estimate {
+    /// One line: the peak, its phase, and its largest terms.
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let phase = self.peak_phase();
+        let mut terms: Vec<&Term> = phase.terms.iter().collect();
+        terms.sort_by(|a, b| b.bytes.total_cmp(&a.bytes));
+        let s = if self.ranks == 1 { "" } else { "s" };
+        write!(
+            f,
+            "{}: {} per rank on {} rank{s} (peak in the {}: base {}",
+            self.command.name(),
+            Bytes(self.peak()),
+            self.ranks,
+            phase.name,
+            Bytes(BASE)
+        )?;
+        for t in terms.iter().take(3) {
+            write!(f, ", {} {}", t.what, Bytes(t.bytes))?;
+        }
+        write!(f, ")")
+    }
+}

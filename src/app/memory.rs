@@ -26,7 +26,7 @@
 //! solver options: the restart lengths of the scene, and, for the multigrid-preconditioned
 //! Poisson solves (whose iteration counts do not depend on the grid), the iterations its
 //! contraction needs to reach the tolerance. Checked against the measured peak resident set
-//! size in `tests/memory_estimate.rs` and docs/performance.md ("Memory per rank").
+//! size in `tests/memory_estimate.rs` and docs/robustness.md ("Memory per rank").
 
 use crate::dynamics::stepper::{BodyState, Evaluation};
 use crate::geometry::symmetric_count;

@@ -201,7 +201,15 @@ fn draw_pictures(
         outlines: &outlines,
         ..FieldPlot::default()
     };
-    plot_cell_field(comm, &dir.join("cell_f.png"), grid, cell, &arrows, &style)?;
+    plot_cell_field(
+        comm,
+        &dir.join("cell_f.png"),
+        grid,
+        cell,
+        None,
+        &arrows,
+        &style,
+    )?;
     if !comm.is_root() {
         return Ok(());
     }

@@ -392,8 +392,8 @@ impl Hydro {
     }
 }
 
-/// The outputs of `run` and `forces` (`io`): a field gathered whole on every rank for the
-/// picture, HDF5's copy of a field and MPI-IO's collective buffer, and on rank 0 the
+/// The outputs of `run` and `forces` (`io`): |E| and φ (its equipotentials) gathered whole
+/// on every rank for the picture, HDF5's copy of a field and MPI-IO's collective buffer, and on rank 0 the
 /// picture's pixels.
 fn output_terms(scene: &Scene, z: &Sizes) -> Vec<Term> {
     // `io::figure`: a 640-pixel-high map, its width in the domain's proportion, margins
@@ -401,7 +401,10 @@ fn output_terms(scene: &Scene, z: &Sizes) -> Vec<Term> {
     let g = &scene.grid;
     let map_w = (640.0 * g.width / g.height).round().max(100.0);
     vec![
-        term("picture: |E| gathered on every rank", z.global()),
+        term(
+            "picture: |E| and φ gathered on every rank",
+            2.0 * z.global(),
+        ),
         term("picture: pixels", (280.0 + map_w) * 760.0 * 3.0),
         term(
             "HDF5: a field's owned values and MPI-IO's 16 MiB collective buffer",

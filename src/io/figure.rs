@@ -1,6 +1,12 @@
 //! PNG picture of a scalar field over the domain, like a DEP paper's field figures: a viridis
-//! colour map of cell values with a colour bar, axes in µm, particle outlines and arrows
-//! (e.g. Maxwell-stress tractions on boundary markers).
+//! colour map of cell values with a colour bar, axes in µm, contour lines of a second cell
+//! field (equipotentials), particle outlines and arrows (e.g. Maxwell-stress tractions on
+//! boundary markers).
+//!
+//! Contours are marching squares on the cell centres: on each square of four neighbouring
+//! centres, a level crosses every edge whose end values straddle it, at the linearly
+//! interpolated point, and the crossings are joined in pairs (the saddle case by the mean of
+//! the four values).
 //!
 //! ```text
 //!   +-----------------------------+  +--+
@@ -68,6 +74,10 @@ pub struct FieldPlot<'a> {
     pub label: &'a str,
     pub outlines: &'a [Outline],
     pub arrows: &'a [Arrow],
+    /// Cell values (as `values`) whose contour lines are drawn, e.g. the potential.
+    pub contour: Option<&'a [f64]>,
+    /// Contour levels at equal steps strictly between the contour field's extremes.
+    pub contour_levels: usize,
     /// Drawn length of the longest arrow, metres (`0`: 6% of the width shown).
     pub arrow_length: f64,
     /// Colour range; `None`: the data's min and max.
@@ -97,6 +107,8 @@ impl<'a> FieldPlot<'a> {
             label: "",
             outlines: &[],
             arrows: &[],
+            contour: None,
+            contour_levels: 0,
             arrow_length: 0.0,
             range: None,
             view: None,
@@ -258,6 +270,31 @@ pub fn plot_field(path: &Path, plot: &FieldPlot) -> Result<PlotArea, OutputError
         .y_label_formatter(&|v| format!("{v:.0}"))
         .draw()
         .map_err(|x| e(&x))?;
+    if let Some(c) = plot.contour {
+        if c.len() != plot.values.len() {
+            return Err(err(format!(
+                "{} contour values for {} cells",
+                c.len(),
+                plot.values.len()
+            )));
+        }
+        let (cx, cy) = (plot.width / plot.nx as f64, plot.height / plot.ny as f64);
+        let style = RGBColor(255, 255, 255).mix(0.55).stroke_width(1);
+        for level in levels(c, plot.contour_levels) {
+            // Only what the view shows (the chart would clamp the rest onto its border).
+            let inside = |p: &[f64; 2]| (vx0..=vx1).contains(&p[0]) && (vy0..=vy1).contains(&p[1]);
+            let mut lines = contour_segments(c, plot.nx, plot.ny, [cx, cy], level);
+            lines.retain(|[a, b]| inside(a) && inside(b));
+            chart
+                .draw_series(lines.into_iter().map(|[a, b]| {
+                    PathElement::new(
+                        vec![(a[0] * 1e6, a[1] * 1e6), (b[0] * 1e6, b[1] * 1e6)],
+                        style,
+                    )
+                }))
+                .map_err(|x| e(&x))?;
+        }
+    }
     for o in plot.outlines {
         let mut pts: Vec<(f64, f64)> = o.points.iter().map(|p| (p[0] * 1e6, p[1] * 1e6)).collect();
         if let Some(&first) = pts.first() {
@@ -308,6 +345,77 @@ pub fn plot_field(path: &Path, plot: &FieldPlot) -> Result<PlotArea, OutputError
         top: yr.start,
         bottom: yr.end,
     })
+}
+
+/// `n` levels at equal steps strictly between the finite extremes of `values`.
+pub fn levels(values: &[f64], n: usize) -> Vec<f64> {
+    let (lo, hi) = values
+        .iter()
+        .filter(|v| v.is_finite())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
+            (a.min(v), b.max(v))
+        });
+    if hi <= lo {
+        return Vec::new();
+    }
+    (1..=n)
+        .map(|k| lo + (hi - lo) * k as f64 / (n + 1) as f64)
+        .collect()
+}
+
+/// Segments, metres, of the contour `level` of cell values `values[i * ny + j]` on cells of
+/// size `[cx, cy]` (cell `(i, j)`'s value at its centre), by marching squares.
+pub fn contour_segments(
+    values: &[f64],
+    nx: usize,
+    ny: usize,
+    [cx, cy]: [f64; 2],
+    level: f64,
+) -> Vec<[[f64; 2]; 2]> {
+    let at = |i: usize, j: usize| values[i * ny + j];
+    let centre = |i: usize, j: usize| [(i as f64 + 0.5) * cx, (j as f64 + 0.5) * cy];
+    let mut out = Vec::new();
+    for i in 0..nx.saturating_sub(1) {
+        for j in 0..ny.saturating_sub(1) {
+            // Corners counter-clockwise from the lower left.
+            let corners = [(i, j), (i + 1, j), (i + 1, j + 1), (i, j + 1)];
+            let v = corners.map(|(a, b)| at(a, b));
+            if v.iter().any(|x| !x.is_finite()) {
+                continue;
+            }
+            let above = v.map(|x| x >= level);
+            // Crossings on edges k = (corner k, corner k + 1).
+            let mut cross: Vec<(usize, [f64; 2])> = Vec::with_capacity(4);
+            for k in 0..4 {
+                let l = (k + 1) % 4;
+                if above[k] != above[l] {
+                    let t = (level - v[k]) / (v[l] - v[k]);
+                    let (p, q) = (
+                        centre(corners[k].0, corners[k].1),
+                        centre(corners[l].0, corners[l].1),
+                    );
+                    cross.push((k, [p[0] + t * (q[0] - p[0]), p[1] + t * (q[1] - p[1])]));
+                }
+            }
+            match cross.len() {
+                2 => out.push([cross[0].1, cross[1].1]),
+                4 => {
+                    // Saddle: the mean decides whether corner 0's side joins edges 3–0 or
+                    // 0–1 with their neighbours.
+                    let mean = v.iter().sum::<f64>() / 4.0;
+                    if (mean >= level) == above[0] {
+                        out.push([cross[0].1, cross[1].1]);
+                        out.push([cross[2].1, cross[3].1]);
+                    } else {
+                        out.push([cross[1].1, cross[2].1]);
+                        out.push([cross[3].1, cross[0].1]);
+                    }
+                }
+                _ => {}
+            }
+        }
+    }
+    out
 }
 
 type Chart<'a, 'b> = ChartContext<
@@ -364,7 +472,59 @@ fn draw_arrows(
 
 #[cfg(test)]
 mod tests {
-    use super::tick;
+    use super::{contour_segments, levels, tick};
+
+    #[test]
+    fn contours_of_a_linear_field_are_its_exact_level_lines() {
+        // φ = 2x − y on 40 x 30 cells of 1 x 1 (µm-free units): the line φ = c is
+        // y = 2x − c, a straight line of slope 2; every segment end must lie on it.
+        let (nx, ny, h) = (40, 30, 1.0);
+        let phi = |x: f64, y: f64| 2.0 * x - y;
+        let values: Vec<f64> = (0..nx)
+            .flat_map(|i| (0..ny).map(move |j| phi((i as f64 + 0.5) * h, (j as f64 + 0.5) * h)))
+            .collect();
+        for c in [3.3, 20.0, 41.7] {
+            let segs = contour_segments(&values, nx, ny, [h, h], c);
+            assert!(!segs.is_empty(), "level {c}");
+            for s in &segs {
+                for p in s {
+                    assert!((phi(p[0], p[1]) - c).abs() < 1e-12, "{p:?} off φ = {c}");
+                }
+            }
+            // The pieces cover the line inside the centres' box: total length equals the
+            // chord of y = 2x − c clipped to [0.5, 39.5] x [0.5, 29.5].
+            let total: f64 = segs
+                .iter()
+                .map(|[a, b]| (b[0] - a[0]).hypot(b[1] - a[1]))
+                .sum();
+            let ys = |x: f64| (2.0 * x - c).clamp(0.5, 29.5);
+            let (x0, x1) = ((ys(0.5) + c) / 2.0, (ys(39.5) + c) / 2.0);
+            let (x0, x1) = (x0.max(0.5), x1.min(39.5));
+            let chord = (x1 - x0) * 5f64.sqrt();
+            assert!(
+                (total - chord).abs() < 1e-9,
+                "level {c}: {total} against {chord}"
+            );
+        }
+        // A circle: φ = r², each crossing at distance √c from the centre to interpolation
+        // accuracy (the error of a linear fit across a cell of a quadratic, ≤ h²/4 / (2r)).
+        let c0 = [20.0, 15.0];
+        let r2: Vec<f64> = (0..nx)
+            .flat_map(|i| {
+                (0..ny).map(move |j| {
+                    let (x, y) = ((i as f64 + 0.5) - c0[0], (j as f64 + 0.5) - c0[1]);
+                    x * x + y * y
+                })
+            })
+            .collect();
+        let segs = contour_segments(&r2, nx, ny, [h, h], 100.0);
+        for p in segs.iter().flatten() {
+            let r = (p[0] - c0[0]).hypot(p[1] - c0[1]);
+            assert!((r - 10.0).abs() <= 0.25 / 20.0 + 1e-12, "r = {r}");
+        }
+        assert_eq!(levels(&[0.0, 1.0, 4.0], 3), vec![1.0, 2.0, 3.0]);
+        assert!(levels(&[2.0; 5], 3).is_empty());
+    }
 
     #[test]
     fn tick_labels_are_short_and_exact_enough() {

@@ -30,7 +30,8 @@ pub fn gather_arrows(comm: &Comm, local: &[Arrow]) -> Vec<Arrow> {
         .collect()
 }
 
-/// Draws the cell field `field` over `grid` into `path` on rank 0, with this rank's `arrows`
+/// Draws the cell field `field` over `grid` into `path` on rank 0, with the contour lines of
+/// `contour` (another cell field, gathered likewise) and this rank's `arrows`
 /// gathered from all ranks; `style` gives title, label, outlines, view, ... (its values,
 /// sizes and arrows are replaced). Collective: every rank calls it and gets the same
 /// `Ok`/`Err`; the map's pixel rectangle on rank 0.
@@ -39,6 +40,7 @@ pub fn plot_cell_field(
     path: &Path,
     grid: &Grid,
     field: &Field,
+    contour: Option<&Field>,
     arrows: &[Arrow],
     style: &FieldPlot,
 ) -> Result<Option<PlotArea>, OutputError> {
@@ -50,6 +52,7 @@ pub fn plot_cell_field(
         )));
     }
     let values = field.gather_global(comm);
+    let contour = contour.map(|c| c.gather_global(comm));
     let arrows = gather_arrows(comm, arrows);
     let drawn = if comm.is_root() {
         let plot = FieldPlot {
@@ -59,6 +62,7 @@ pub fn plot_cell_field(
             width: grid.width,
             height: grid.height,
             arrows: &arrows,
+            contour: contour.as_deref(),
             ..style.clone()
         };
         plot_field(path, &plot).map(Some)

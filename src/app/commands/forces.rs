@@ -129,7 +129,7 @@ fn draw(
     sol: &ElectricSolution,
     path: &std::path::Path,
 ) -> Result<(), Error> {
-    let title = "|E| and Maxwell-stress traction";
+    let title = "|E|, equipotentials and Maxwell-stress traction";
     draw_field(
         comm,
         path,

@@ -1,6 +1,7 @@
 //! What the subcommands compute, below the command-line parsing: each takes a validated
 //! scene and the communicator and does its work collectively; rank 0 prints.
 
+pub mod arrows;
 pub mod check;
 pub mod forces;
 pub mod simulate;
@@ -11,7 +12,7 @@ use crate::dynamics::electric_forces::ElectricForces;
 use crate::dynamics::mobility::FluidMobility;
 use crate::dynamics::stepper::Evaluation;
 use crate::grid::SlabGrid;
-use crate::io::{plot_cell_field, Arrow, FieldPlot, Outline};
+use crate::io::{plot_cell_field, FieldPlot, Outline};
 use crate::physics::electrostatics::{ElectricOptions, ElectricSolution};
 use crate::physics::hydrodynamics::HydroOptions;
 use crate::physics::repulsion::Repulsion;
@@ -100,8 +101,13 @@ pub fn reynolds_number(scene: &Scene, evals: &[Evaluation]) -> f64 {
         .fold(0.0, f64::max)
 }
 
-/// |E| with the particle outlines and every fourth marker's Maxwell-stress traction
-/// (collective; rank 0 draws). `view`: the part of the domain shown, metres.
+/// Equipotentials drawn over |E|: lines of φ at this many equal steps between its extremes,
+/// as in the paper's field figures (one per 4% of the electrode voltage).
+pub const EQUIPOTENTIALS: usize = 24;
+
+/// |E| with equipotentials, the particle outlines and every fourth marker's Maxwell-stress
+/// traction outside its particle (collective; rank 0 draws). `view`: the part of the domain
+/// shown, metres.
 pub fn draw_field(
     comm: &Comm,
     path: &std::path::Path,
@@ -113,25 +119,28 @@ pub fn draw_field(
 ) -> Result<(), Error> {
     let outlines: Vec<Outline> = particles.iter().map(Outline::of_particle).collect();
     // Markers are replicated: rank 0's copy is drawn.
-    let arrows: Vec<Arrow> = if comm.is_root() {
-        sol.markers
-            .iter()
-            .step_by(4)
-            .map(|m| Arrow {
-                at: m.position,
-                vector: m.traction,
-            })
-            .collect()
+    let (arrows, arrow_length) = if comm.is_root() {
+        arrows::traction_arrows(particles, &sol.markers, 4)
     } else {
-        Vec::new()
+        (Vec::new(), 0.0)
     };
     let style = FieldPlot {
         title,
         label: "|E| (V/m)",
         outlines: &outlines,
+        arrow_length,
+        contour_levels: EQUIPOTENTIALS,
         view,
         ..FieldPlot::default()
     };
-    plot_cell_field(comm, path, grid, &sol.field_magnitude, &arrows, &style)?;
+    plot_cell_field(
+        comm,
+        path,
+        grid,
+        &sol.field_magnitude,
+        Some(&sol.potential),
+        &arrows,
+        &style,
+    )?;
     Ok(())
 }

@@ -295,7 +295,7 @@ fn draw_snapshot(
         .last
         .as_ref()
         .ok_or("no electric solution at an output time")?;
-    let title = format!("|E| at t = {t:.3} s");
+    let title = format!("|E|, equipotentials and traction at t = {t:.3} s");
     draw_field(comm, path, &scene.grid, &model.particles, el, &title, None)
 }
 

@@ -834,24 +834,6 @@ const OUT_OF_REACH: &[(&str, &str, &str, &str)] = &[
     ),
     (
         "end = 1.0",
-        "end = 1.0\nmax_rotation = 200.0",
-        "time.max_rotation",
-        "at most 180",
-    ),
-    (
-        "end = 1.0",
-        "end = 1.0\nmax_displacement = 1000.0",
-        "time.max_displacement",
-        "at most 256 cells",
-    ),
-    (
-        "end = 1.0",
-        "end = 1.0\ntolerance = 1e6",
-        "time.tolerance",
-        "at most 150 µm",
-    ),
-    (
-        "end = 1.0",
         "end = 1.0\nmax_step = 1e-12",
         "time.max_step",
         "steps",
@@ -867,12 +849,6 @@ const OUT_OF_REACH: &[(&str, &str, &str, &str)] = &[
         "[output]\ncheckpoint_every = 1e-7\n[time]",
         "output.checkpoint_every",
         "checkpoints",
-    ),
-    (
-        "[time]",
-        "[repulsion]\nrange = 100.0\n[time]",
-        "repulsion.range",
-        "at most 75 µm",
     ),
     (
         "[time]",
@@ -918,4 +894,11 @@ fn numbers_beyond_what_the_code_can_do_are_refused() {
     .unwrap();
     assert_eq!(s.solver.max_iterations, 10000);
     assert!(s.solver.electric_restart < 100 && s.solver.fluid_restart < 100);
+    // Bounds that switch a control off stay allowed (tests/dynamics_convergence.rs steps at
+    // a fixed size that way).
+    let off = edit(
+        "end = 1.0",
+        "end = 1.0\nmax_displacement = 1e6\nmax_rotation = 1e6\ntolerance = 1e6",
+    );
+    assert!(Scene::from_toml(&off, "test", &Limits::serial()).is_ok());
 }

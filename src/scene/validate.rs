@@ -24,8 +24,8 @@ pub const MIN_ROWS: i64 = 2;
 const SQUARE_TOLERANCE: f64 = 1e-9;
 /// Domain sides, µm: 1 nm to 1 m, the scales of a continuum electrokinetic model.
 pub const DOMAIN_UM: (f64, f64) = (1e-3, 1e6);
-/// Largest electrode potential magnitude, V. Forces go as V²: at 1e300 V the Poisson data
-/// overflowed and the solve returned zero forces.
+/// Largest electrode potential magnitude, V: forces go as V², and far beyond it the Poisson
+/// data overflows.
 pub const MAX_POTENTIAL: f64 = 1e9;
 /// Most output and checkpoint times in a run: file names carry 6 digits, and every output's
 /// particle states stay in memory for the summary.
@@ -33,8 +33,6 @@ pub const MAX_OUTPUTS: f64 = 1e6;
 /// Most time steps a run may need at its largest step: beyond 1e9 steps `t + Δt` no longer
 /// advances `t` (a step of 1e-9 of the largest is the smallest the stepper takes).
 pub const MAX_STEPS: f64 = 1e9;
-/// Largest rotation bound per step, degrees: half a turn is the largest rotation there is.
-pub const MAX_ROTATION_DEG: f64 = 180.0;
 /// Largest orientation angle magnitude, degrees (a turn either way; larger values only lose
 /// precision).
 pub const MAX_ANGLE_DEG: f64 = 360.0;
@@ -242,8 +240,6 @@ pub const DEFAULT_TOLERANCE_CELLS: f64 = 5e-2;
 
 fn time(c: &mut Checker, t: Option<&RawTime>, grid: Option<&Grid>) -> Option<TimeParams> {
     let h = grid.map(|g| g.h);
-    let nx = grid.map(|g| g.nx);
-    let width = grid.map(|g| g.width);
     let empty = RawTime::default();
     let t = t.unwrap_or(&empty);
     let end = c.positive_or("time.end", t.end, 5.0, " s");
@@ -253,28 +249,9 @@ fn time(c: &mut Checker, t: Option<&RawTime>, grid: Option<&Grid>) -> Option<Tim
         None => Some(f64::INFINITY),
     };
     let disp = c.positive_or("time.max_displacement", t.max_displacement, 0.5, " cells");
-    // Unknown while the domain is invalid (then no scene is built).
-    let disp = match (disp, nx) {
-        (Some(v), Some(nx)) => c.at_most(
-            "time.max_displacement",
-            v,
-            nx as f64,
-            " cells",
-            "the domain's width: a larger bound bounds nothing",
-        ),
-        (v, _) => v,
-    };
-    let rot = c
-        .positive_or("time.max_rotation", t.max_rotation, 2.0, " degrees")
-        .and_then(|v| {
-            c.at_most(
-                "time.max_rotation",
-                v,
-                MAX_ROTATION_DEG,
-                " degrees",
-                "half a turn is the largest rotation",
-            )
-        });
+    // A large displacement, rotation or tolerance bound is allowed: it switches that
+    // control off (the convergence tests step at a fixed size that way).
+    let rot = c.positive_or("time.max_rotation", t.max_rotation, 2.0, " degrees");
     let cfl = c.positive_or("time.cfl", t.cfl, 0.5, "");
     let cfl = match cfl {
         Some(v) if v > 1.0 => {
@@ -287,19 +264,7 @@ fn time(c: &mut Checker, t: Option<&RawTime>, grid: Option<&Grid>) -> Option<Tim
         v => v,
     };
     let tolerance = match t.tolerance {
-        Some(v) => c
-            .positive("time.tolerance", v, " µm")
-            .and_then(|v| match width {
-                Some(w) => c.at_most(
-                    "time.tolerance",
-                    v,
-                    w / UM,
-                    " µm",
-                    "the domain's width: a larger tolerance controls nothing",
-                ),
-                None => Some(v),
-            })
-            .map(|v| v * UM),
+        Some(v) => c.positive("time.tolerance", v, " µm").map(|v| v * UM),
         // Unknown while the domain is invalid (then no scene is built).
         None => Some(h.map_or(0.0, |h| DEFAULT_TOLERANCE_CELLS * h)),
     };
@@ -395,17 +360,6 @@ fn repulsion(
         Some(v) => c
             .positive("repulsion.range", v, " µm")
             .and_then(|v| range_beyond_solver_gap(c, v, h))
-            .and_then(|v| match grid {
-                Some(g) => c.at_most(
-                    "repulsion.range",
-                    v,
-                    0.5 * g.width.min(g.height) / UM,
-                    " µm",
-                    "half the domain's smaller side: beyond it every particle repels every \
-                     other and both walls",
-                ),
-                None => Some(v),
-            })
             .map(|v| v * UM),
         // Four grid cells: the electric solver needs gaps of at least 2 cells between particles
         // and 3 to the walls, so the repulsion must hold them off before that. Unknown while

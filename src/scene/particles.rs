@@ -6,7 +6,6 @@
 
 use super::checker::{Checker, UM};
 use super::raw::{RawParticle, RawShape};
-use super::validate::MAX_ANGLE_DEG;
 use super::{ParticleInfo, ShapeKind};
 use crate::geometry::{Circle, Ellipse, Pose, Shape};
 use crate::grid::Grid;
@@ -75,6 +74,10 @@ fn semi_axes(
         }
     }
 }
+
+/// Largest orientation angle magnitude, degrees (a turn either way; larger values only lose
+/// precision).
+pub const MAX_ANGLE_DEG: f64 = 360.0;
 
 fn particle(c: &mut Checker, i: usize, p: &RawParticle, grid: Option<&Grid>) -> Checked {
     let shape = c.required(&key(i, "shape"), p.shape, "\"circle\" or \"ellipse\"");

@@ -33,9 +33,6 @@ pub const MAX_OUTPUTS: f64 = 1e6;
 /// Most time steps a run may need at its largest step: beyond 1e9 steps `t + Δt` no longer
 /// advances `t` (a step of 1e-9 of the largest is the smallest the stepper takes).
 pub const MAX_STEPS: f64 = 1e9;
-/// Largest orientation angle magnitude, degrees (a turn either way; larger values only lose
-/// precision).
-pub const MAX_ANGLE_DEG: f64 = 360.0;
 /// Tightest solver tolerance: below it double-precision round-off is the floor (measured
 /// at 64²: 1e-16 was out of reach of both solves, 1e-13 converged).
 pub const MIN_TOLERANCE: f64 = 1e-13;

@@ -86,7 +86,7 @@ from ngsolve import (
 EPS0 = 8.8541878128e-12  # F/m, vacuum permittivity (CODATA 2018)
 UM = 1e-6  # m per µm
 BONUS = 10
-FLUID = r"fluid|ring\d+"  # the fluid region: the outer fluid and the cut-off rings
+FLUID = r"fluid|ring[\d_]+"  # the fluid region: the outer fluid and the cut-off rings
 
 
 def body_frame(p):
@@ -114,6 +114,24 @@ def rho_cf(p):
     xr = ca * (x - cx) + sa * (y - cy)
     yr = -sa * (x - cx) + ca * (y - cy)
     return sqrt(xr * xr / (a * a) + yr * yr / (b * b)), (xr, yr, a, b, ca, sa)
+
+
+def rho_and_gradient(p):
+    """rho (1 on the boundary) and grad rho, as coefficient functions (grad in 1/µm)."""
+    rho, (xr, yr, a, b, ca, sa) = rho_cf(p)
+    gxr = xr / (a * a) / rho
+    gyr = yr / (b * b) / rho
+    return rho, CoefficientFunction((ca * gxr - sa * gyr, sa * gxr + ca * gyr))
+
+
+def body_face(p, scale):
+    """The OCC face of a body scaled about its centre (rho < scale)."""
+    a, b, ang = body_frame(p)
+    cx, cy = p["center"]
+    if p["shape"] == "circle":
+        return Circle((cx, cy), a * scale).Face()
+    ax = gp_Ax2d(gp_Pnt2d(cx, cy), gp_Dir2d(math.cos(ang), math.sin(ang)))
+    return Ellipse(ax, a * scale, b * scale).Face()
 
 
 def rho_numpy(p, px, py):
@@ -194,7 +212,12 @@ def build_mesh(cfg, level, order, refinements=0):
     ring interiors 2b, global maxh = H/6; each level halves all of them.  Gaps are graded
     by netgen's close-edge refinement (closeedgefac) and by the boundary sizes; grading 0.3
     keeps the transition smooth.  `refinements` then splits every triangle into four that
-    many times (nested meshes for the h-sweep)."""
+    many times (nested meshes for the h-sweep).  A configuration with "mesh": {"kind":
+    "contact"} gets the near-contact mesh instead (build_contact_mesh)."""
+    if cfg.get("mesh", {}).get("kind") == "contact":
+        import contact_mesh
+
+        return contact_mesh.build_contact_mesh(cfg, level, order, refinements)
     W, H = cfg["domain"]["width"], cfg["domain"]["height"]
     rect = Rectangle(W, H).Face()
     rect.edges.Min(Y).name = "wall"
@@ -325,7 +348,7 @@ def stokes_resistance(cfg, mesh, k, crosscheck=True):
         tn = -((2 * Sym(Grad(uu)) - pp * one) * specialcf.normal(2))  # sigma n_body
         for i in range(n if crosscheck else 0):
             cx, cy = ps[i]["center"]
-            dxb = dx(element_boundary=True, definedon=mesh.Materials(f"ring{i}"), bonus_intorder=k)
+            dxb = dx(element_boundary=True, definedon=mesh.Materials(_force_region(mesh, i)), bonus_intorder=k)
             comps = (tn[0], tn[1], (x - cx) * tn[1] - (y - cy) * tn[0])
             vals = [Integrate(inds[i] * c_ * dxb, mesh) for c_ in comps]
             Ftr[3 * i : 3 * i + 3, jj] = list(vals)
@@ -353,6 +376,16 @@ def stokes_resistance(cfg, mesh, k, crosscheck=True):
     return R, Rtr, X_.ndof, t1 - t0
 
 
+def _force_region(mesh, i):
+    """The fluid elements a body's force integrals run over: its ring (standard mesh) or the
+    pieces inside its far ring (contact mesh, where rings of near bodies overlap)."""
+    if getattr(mesh, "cutoff_kind", "ring") == "guarded":
+        import contact_mesh
+
+        return contact_mesh.force_region(i)
+    return f"ring{i}"
+
+
 def _edge_indicator(mesh, i):
     """1 on the facets of particle i's boundary, 0 on every other facet (order-0 facet space)."""
     F = FacetFESpace(mesh, order=0)
@@ -361,8 +394,12 @@ def _edge_indicator(mesh, i):
     return gf
 
 
-def electric(cfg, mesh, k, crosscheck=True):
-    """DEP force (N/m) and torque (N m/m) on every particle: volume and boundary forms."""
+def electric(cfg, mesh, k, crosscheck=True, exterior=None):
+    """DEP force (N/m) and torque (N m/m) on every particle: volume and boundary forms.
+
+    exterior: a coefficient function of the potential (V, lengths in µm) imposed on the whole
+    box boundary instead of the electrodes and insulating walls (exact exterior data of an
+    unbounded problem, e.g. bipolar.py's series)."""
     ps = cfg["particles"]
     n = len(ps)
     fl = cfg["fluid"]
@@ -371,23 +408,30 @@ def electric(cfg, mesh, k, crosscheck=True):
     phiR = float(el.get("right_potential", 0.5))
     W = cfg["domain"]["width"]
     eps = float(fl.get("relative_permittivity", 80.0)) * EPS0
-    sig = {"fluid": float(fl["conductivity"])}
-    for i in range(n):
-        sig[f"ring{i}"] = float(fl["conductivity"])
+    sig = {m: float(fl["conductivity"]) for m in set(mesh.GetMaterials())}  # the fluid pieces
     for i, p in enumerate(ps):
         sig[f"p{i}"] = float(p["conductivity"])
     sigma = mesh.MaterialCF(sig)
     t0 = time.perf_counter()
-    V = H1(mesh, order=k, dirichlet="left|right")
+    sides = "left|right" if exterior is None else "left|right|wall"
+    V = H1(mesh, order=k, dirichlet=sides)
     u, v = V.TnT()
-    a = BilinearForm(V, symmetric=True)
+    # static condensation: the element-interior dofs are eliminated element by element
+    a = BilinearForm(V, symmetric=True, condense=True)
     a += sigma * grad(u) * grad(v) * dx
     a.Assemble()
     phi = GridFunction(V)
-    phi.Set(phiL + (phiR - phiL) * x / W, definedon=mesh.Boundaries("left|right"))
+    data = phiL + (phiR - phiL) * x / W if exterior is None else exterior
+    phi.Set(data, definedon=mesh.Boundaries(sides))
     r = phi.vec.CreateVector()
-    r.data = -a.mat * phi.vec
-    phi.vec.data += a.mat.Inverse(V.FreeDofs(), inverse="sparsecholesky") * r
+    a.Apply(phi.vec, r)  # the full operator (a.mat is the condensed one)
+    r.data = -r
+    r.data += a.harmonic_extension_trans * r
+    du = phi.vec.CreateVector()
+    du.data = a.mat.Inverse(V.FreeDofs(True), inverse="sparsecholesky") * r
+    du.data += a.harmonic_extension * du
+    du.data += a.inner_solve * r
+    phi.vec.data += du
     E = -grad(phi)
     Id = CoefficientFunction((1, 0, 0, 1), dims=(2, 2))
     T = eps * (CoefficientFunction((E[0] * E[0], E[0] * E[1], E[1] * E[0], E[1] * E[1]), dims=(2, 2)) - 0.5 * InnerProduct(E, E) * Id)
@@ -398,20 +442,26 @@ def electric(cfg, mesh, k, crosscheck=True):
         cx, cy = p["center"]
         delta = mesh.cutoff_deltas[i]
         deltas.append(delta)
-        rho, (xr, yr, aa, bb, ca, sa) = rho_cf(p)
-        t = (rho - 1.0) / delta
-        # C^2 smooth step s(t) = 1 - 10 t^3 + 15 t^4 - 6 t^5 on [0, 1]
-        dsdt = -30 * t * t + 60 * t * t * t - 30 * t * t * t * t
-        # grad rho = R diag(1/a^2, 1/b^2) x_r / rho (back to lab frame)
-        gxr = xr / (aa * aa) / rho
-        gyr = yr / (bb * bb) / rho
-        grho = CoefficientFunction((ca * gxr - sa * gyr, sa * gxr + ca * gyr))
-        gchi = dsdt / delta * grho
+        if getattr(mesh, "cutoff_kind", "ring") == "guarded":
+            import contact_mesh
+
+            gchi = contact_mesh.cutoff_gradient(mesh, ps, i)
+        else:
+            rho, (xr, yr, aa, bb, ca, sa) = rho_cf(p)
+            t = (rho - 1.0) / delta
+            # C^2 smooth step s(t) = 1 - 10 t^3 + 15 t^4 - 6 t^5 on [0, 1]
+            dsdt = -30 * t * t + 60 * t * t * t - 30 * t * t * t * t
+            # grad rho = R diag(1/a^2, 1/b^2) x_r / rho (back to lab frame)
+            gxr = xr / (aa * aa) / rho
+            gyr = yr / (bb * bb) / rho
+            grho = CoefficientFunction((ca * gxr - sa * gyr, sa * gxr + ca * gyr))
+            gchi = dsdt / delta * grho
         Tg = T * gchi
-        dxf = dx(definedon=mesh.Materials(f"ring{i}"), bonus_intorder=BONUS)
-        Fx = -Integrate(Tg[0] * dxf, mesh)
-        Fy = -Integrate(Tg[1] * dxf, mesh)
-        tq = -Integrate((-(y - cy) * Tg[0] + (x - cx) * Tg[1]) * dxf, mesh)
+        dxf = dx(definedon=mesh.Materials(_force_region(mesh, i)), bonus_intorder=BONUS)
+        # Compile(): the same integrand, evaluated as one flat expression (8x faster)
+        Fx = -Integrate(Tg[0].Compile() * dxf, mesh)
+        Fy = -Integrate(Tg[1].Compile() * dxf, mesh)
+        tq = -Integrate((-(y - cy) * Tg[0] + (x - cx) * Tg[1]).Compile() * dxf, mesh)
         vol.append([Fx * 1e6, Fy * 1e6, tq])
         if not crosscheck:
             bnd.append([math.nan] * 3)
@@ -419,10 +469,10 @@ def electric(cfg, mesh, k, crosscheck=True):
         nf = specialcf.normal(2)
         ind = _edge_indicator(mesh, i)
         Tn = -(T * nf)
-        dxb = dx(element_boundary=True, definedon=mesh.Materials(f"ring{i}"), bonus_intorder=2 * k)
-        bFx = Integrate(ind * Tn[0] * dxb, mesh)
-        bFy = Integrate(ind * Tn[1] * dxb, mesh)
-        btq = Integrate(ind * ((x - cx) * Tn[1] - (y - cy) * Tn[0]) * dxb, mesh)
+        dxb = dx(element_boundary=True, definedon=mesh.Materials(_force_region(mesh, i)), bonus_intorder=2 * k)
+        bFx = Integrate(ind * Tn[0].Compile() * dxb, mesh)
+        bFy = Integrate(ind * Tn[1].Compile() * dxb, mesh)
+        btq = Integrate(ind * ((x - cx) * Tn[1] - (y - cy) * Tn[0]).Compile() * dxb, mesh)
         bnd.append([bFx * 1e6, bFy * 1e6, btq])
     t1 = time.perf_counter()
     return np.array(vol), np.array(bnd), V.ndof, t1 - t0, deltas

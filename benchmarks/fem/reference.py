@@ -44,27 +44,26 @@ def case_loads(cfg, case, dep):
     return L
 
 
-def run_one(cfg, refinements, order):
+def needs_stokes(cfg):
+    """A configuration with "solve": ["electric"] computes the DEP forces only."""
+    return "stokes" in cfg.get("solve", ["stokes", "electric"])
+
+
+def run_one(cfg, refinements, order, exterior=None):
+    """One sweep entry.  exterior: optional potential imposed on the whole box boundary
+    (femref.electric)."""
     t0 = time.perf_counter()
     mesh = femref.build_mesh(cfg, 0, order, refinements)
     t_mesh = time.perf_counter() - t0
-    R, Rtr, nds, ts = femref.stokes_resistance(cfg, mesh, order)
-    M = np.linalg.inv(R)
-    out = {
-        "refinements": refinements,
-        "order": order,
-        "elements": mesh.ne,
-        "stokes_dofs": nds,
-        "seconds_mesh": t_mesh,
-        "seconds_stokes": ts,
-        "resistance": R,
-        "resistance_traction": Rtr,
-        "mobility": M,
-    }
+    out = {"refinements": refinements, "order": order, "elements": mesh.ne, "seconds_mesh": t_mesh}
+    if needs_stokes(cfg):
+        R, Rtr, nds, ts = femref.stokes_resistance(cfg, mesh, order)
+        M = np.linalg.inv(R)
+        out.update(stokes_dofs=nds, seconds_stokes=ts, resistance=R, resistance_traction=Rtr, mobility=M)
     n = len(cfg["particles"])
     dep = np.zeros((n, 3))
     if needs_electric(cfg):
-        vol, bnd, nde, te, deltas = femref.electric(cfg, mesh, order)
+        vol, bnd, nde, te, deltas = femref.electric(cfg, mesh, order, exterior=exterior)
         dep = vol
         out.update(
             electric_dofs=nde,
@@ -73,7 +72,8 @@ def run_one(cfg, refinements, order):
             dep_boundary=bnd,
             cutoff_widths=deltas,
         )
-    out["velocities"] = [M @ case_loads(cfg, c, dep) for c in cfg["cases"]]
+    if needs_stokes(cfg):
+        out["velocities"] = [M @ case_loads(cfg, c, dep) for c in cfg["cases"]]
     out["seconds_total"] = time.perf_counter() - t0
     return out
 
@@ -86,13 +86,13 @@ def tolist(a):
     return np.asarray(a).tolist()
 
 
-def reference(cfg, orders, fine_orders):
+def reference(cfg, orders, fine_orders, exterior=None):
     sweep = []
     for o in orders:
-        sweep.append(run_one(cfg, 0, o))
+        sweep.append(run_one(cfg, 0, o, exterior))
         print(f"  base mesh, order {o}: {sweep[-1]['seconds_total']:.2f} s", file=sys.stderr)
     for o in fine_orders:
-        sweep.append(run_one(cfg, 1, o))
+        sweep.append(run_one(cfg, 1, o, exterior))
         print(f"  refined mesh, order {o}: {sweep[-1]['seconds_total']:.2f} s", file=sys.stderr)
     return assemble(cfg, sweep)
 
@@ -102,7 +102,7 @@ def assemble(cfg, sweep):
     estimated errors: the largest difference to its two nearest neighbours in the sweep, the
     refined mesh one order lower and the base mesh at the highest order."""
     for s_ in sweep:
-        if "resistance" not in s_:
+        if "resistance" not in s_ and "mobility" in s_:
             s_["resistance"] = np.linalg.inv(np.asarray(s_["mobility"]))
     base = [s_ for s_ in sweep if s_["refinements"] == 0]
     best = sweep[-1]
@@ -132,10 +132,11 @@ def assemble(cfg, sweep):
             "velocity": "m/s",
             "angular_velocity": "rad/s",
         },
-        "resistance": {"matrix": tolist(best["resistance"]), "error": tolist(est("resistance"))},
-        "mobility": {"matrix": tolist(best["mobility"]), "error": tolist(est("mobility"))},
-        "resistance_traction_crosscheck": tolist(best["resistance_traction"]) if "resistance_traction" in best else None,
     }
+    if "mobility" in best:
+        res["resistance"] = {"matrix": tolist(best["resistance"]), "error": tolist(est("resistance"))}
+        res["mobility"] = {"matrix": tolist(best["mobility"]), "error": tolist(est("mobility"))}
+        res["resistance_traction_crosscheck"] = tolist(best["resistance_traction"]) if "resistance_traction" in best else None
     if needs_electric(cfg):
         dv, de = np.asarray(best["dep_volume"]), est("dep_volume")
         db = np.asarray(best["dep_boundary"])
@@ -153,6 +154,25 @@ def assemble(cfg, sweep):
             ],
             "cutoff_widths": best["cutoff_widths"],
         }
+    keep = [
+        "refinements",
+        "order",
+        "elements",
+        "stokes_dofs",
+        "electric_dofs",
+        "seconds_mesh",
+        "seconds_stokes",
+        "seconds_electric",
+        "seconds_total",
+        "mobility",
+        "dep_volume",
+        "dep_boundary",
+        "cutoff_widths",
+        "velocities",
+    ]
+    res["sweep"] = [{k: (tolist(s[k]) if isinstance(s[k], np.ndarray) or isinstance(s[k], list) else s[k]) for k in keep if k in s} for s in sweep]
+    if "velocities" not in best:
+        return res
     vel_err = estimate(
         np.asarray(best["velocities"]), [np.asarray(nb["velocities"]) for nb in nbrs]
     )
@@ -178,23 +198,6 @@ def assemble(cfg, sweep):
             }
         )
     res["cases"] = cases
-    keep = [
-        "refinements",
-        "order",
-        "elements",
-        "stokes_dofs",
-        "electric_dofs",
-        "seconds_mesh",
-        "seconds_stokes",
-        "seconds_electric",
-        "seconds_total",
-        "mobility",
-        "dep_volume",
-        "dep_boundary",
-        "cutoff_widths",
-        "velocities",
-    ]
-    res["sweep"] = [{k: (tolist(s[k]) if isinstance(s[k], np.ndarray) or isinstance(s[k], list) else s[k]) for k in keep if k in s} for s in sweep]
     return res
 
 

@@ -7,8 +7,8 @@ of configs/pair_2c.json), surface gaps g h for g in GAPS cells of a 256² grid
 (h = 150/256 µm = 0.586 µm), the line of centres along the field (x, parallel to the walls)
 or across it (y).
 
-- Electric (e_*): particle conductivities 1e-5 and 1e-3 S/m in a 1e-4 S/m fluid (σ ratios
-  1e-1 and 10); the DEP force and torque only ("solve": ["electric"]).
+- Electric (e_*): particle conductivities 1e-6, 1e-5, 1e-3 and 1e-1 S/m in a 1e-4 S/m fluid
+  (σ ratios 1e-2, 1e-1, 10 and 1e3); the DEP force and torque only ("solve": ["electric"]).
 - Stokes (s_*): particles of the fluid's conductivity, free net flux; the 6 x 6 resistance
   and mobility, and the velocities under equal and opposite forces along and across the line
   of centres (the approach and shear modes of zero net force).
@@ -22,6 +22,7 @@ import os
 H_CELL = 150.0 / 256.0
 GAPS = (4.0, 2.0, 1.0, 0.5, 0.25, 0.1)
 RADIUS = 9.0
+RATIOS = (("0p01", 1e-6), ("0p1", 1e-5), ("10", 1e-3), ("1000", 1e-1))  # sigma_p / sigma_f, sigma_p
 FLUID = {"conductivity": 1e-4, "relative_permittivity": 80.0, "viscosity": 1e-3, "net_flux": "free"}
 
 
@@ -48,7 +49,7 @@ def configs():
         "mesh": {"kind": "contact"},
     }
     for axis in ("along", "across"):
-        for ratio, sig in (("0p1", 1e-5), ("10", 1e-3)):
+        for ratio, sig in RATIOS:
             for g in GAPS:
                 out.append(
                     dict(

@@ -1,6 +1,6 @@
 """Cross-checks of the near-contact references (reference/contact/) against exact solutions.
 
-    nice python3 contact_crosscheck.py electric     # -> reference/contact/crosscheck_bipolar.json
+    nice python3 contact_crosscheck.py electric [--redo]  # -> reference/contact/crosscheck_bipolar.json
     nice python3 contact_crosscheck.py wall         # -> reference/contact/crosscheck_wall.json
     python3 contact_crosscheck.py lubrication       # -> reference/contact/lubrication.json
     python3 contact_crosscheck.py table             # markdown tables of all of them
@@ -56,10 +56,20 @@ def write(name, obj):
     print(f"wrote {path}", file=sys.stderr)
 
 
-def electric():
+def electric(redo=False):
+    """Rows already in crosscheck_bipolar.json with their box reference are kept unless redo."""
+    old = {}
+    op = os.path.join(OUT, "crosscheck_bipolar.json")
+    if os.path.exists(op) and not redo:
+        old = {r["name"]: r for r in json.load(open(op))["rows"] if r["box_reference"] is not None}
     rows = []
     for path in sorted(glob.glob(os.path.join(HERE, "configs", "contact", "e_*.json"))):
         cfg = json.load(open(path))
+        if cfg["name"] in old:
+            rows.append(old[cfg["name"]])
+            continue
+        if any(p["shape"] != "circle" for p in cfg["particles"]):
+            continue  # the series is for circles only
         p0, p1 = cfg["particles"]
         el, fl = cfg["electric"], cfg["fluid"]
         E = (-(el["right_potential"] - el["left_potential"]) / cfg["domain"]["width"], 0.0)
@@ -176,8 +186,17 @@ def table():
     xe = {r["name"]: r for r in json.load(open(os.path.join(OUT, "crosscheck_bipolar.json")))["rows"]}
     print("| reference | gap (cells) | F on body 1 along the line of centres (N/m) | est. error (rel.) | boundary form (rel.) | FEM, exact exterior, vs series | box vs unbounded series |")
     print("|---|---|---|---|---|---|---|")
-    for path in sorted(glob.glob(os.path.join(OUT, "e_*.json")), key=lambda p: (os.path.basename(p).split("_g")[0], -float(p.split("_g")[-1][:-5].replace("p", ".")))):
-        r = json.load(open(path))
+    refs = [json.load(open(p)) for p in glob.glob(os.path.join(OUT, "e_*.json"))]
+
+    def gap(r):
+        p0, p1 = r["config"]["particles"]
+        d = np.subtract(p1["center"], p0["center"])
+        if p0["shape"] == "circle":
+            return float(np.hypot(*d) - p0["radius"] - p1["radius"])
+        return float(np.hypot(*d) - 2 * p0["semi_axes"][0 if abs(d[0]) > abs(d[1]) else 1])  # axis-aligned ellipses
+
+    refs.sort(key=lambda r: (r["config"]["particles"][0].get("radius") != 9.0, r["name"].startswith("e_ell"), r["name"].split("_g")[0], -gap(r)))
+    for r in refs:
         ps = r["config"]["particles"]
         e = np.subtract(ps[1]["center"], ps[0]["center"])
         e = e / np.hypot(*e)
@@ -186,8 +205,7 @@ def table():
         err = max(abs(v) for q in d for v in q["force_error"]) / fmag
         bnd = max(abs(a - b) for q in d for a, b in zip(q["force"], q["force_boundary_form"])) / fmag
         x = xe.get(r["name"])
-        g = float(r["name"].split("_g")[-1].replace("p", "."))
-        print(f"| `{r['name']}` | {g:g} | {float(np.dot(d[1]['force'], e)):+.9e} | {err:.1e} | {bnd:.1e} | {x['fem_vs_series'] if x else float('nan'):.1e} | {x['box_vs_series'] if x else float('nan'):.2e} |")
+        print(f"| `{r['name']}` | {gap(r) / H_CELL:.4g} | {float(np.dot(d[1]['force'], e)):+.9e} | {err:.1e} | {bnd:.1e} | {x['fem_vs_series'] if x else float('nan'):.1e} | {x['box_vs_series'] if x else float('nan'):.2e} |")
     print()
     lub = json.load(open(os.path.join(OUT, "lubrication.json")))["rows"]
     print("| reference | δ/a | approach F/(μV) | est. error (rel.) | / (3π/2)(a/δ)^{3/2} | shear F/(μV) | est. error (rel.) | / π(a/δ)^{1/2} |")
@@ -205,4 +223,7 @@ def table():
 
 if __name__ == "__main__":
     femref.SetNumThreads(1)
-    {"electric": electric, "wall": wall, "lubrication": lubrication, "table": table}[sys.argv[1]]()
+    if sys.argv[1] == "electric":
+        electric("--redo" in sys.argv[2:])
+    else:
+        {"wall": wall, "lubrication": lubrication, "table": table}[sys.argv[1]]()

@@ -205,15 +205,21 @@ def table():
         err = max(abs(v) for q in d for v in q["force_error"]) / fmag
         bnd = max(abs(a - b) for q in d for a, b in zip(q["force"], q["force_boundary_form"])) / fmag
         x = xe.get(r["name"])
-        print(f"| `{r['name']}` | {gap(r) / H_CELL:.4g} | {float(np.dot(d[1]['force'], e)):+.9e} | {err:.1e} | {bnd:.1e} | {x['fem_vs_series'] if x else float('nan'):.1e} | {x['box_vs_series'] if x else float('nan'):.2e} |")
+        xs = f"{x['fem_vs_series']:.1e}" if x else "–"
+        xb = f"{x['box_vs_series']:.2e}" if x and x["box_vs_series"] is not None else "–"
+        print(f"| `{r['name']}` | {gap(r) / H_CELL:.4g} | {float(np.dot(d[1]['force'], e)):+.9e} | {err:.1e} | {bnd:.1e} | {xs} | {xb} |")
     print()
     lub = json.load(open(os.path.join(OUT, "lubrication.json")))["rows"]
+    print("Pair resistances per unit relative velocity (`lubrication.json`):")
+    print()
     print("| reference | δ/a | approach F/(μV) | est. error (rel.) | / (3π/2)(a/δ)^{3/2} | shear F/(μV) | est. error (rel.) | / π(a/δ)^{1/2} |")
     print("|---|---|---|---|---|---|---|---|")
     for r in lub:
         print(f"| `{r['name']}` | {r['delta_over_a']:.4e} | {r['approach']:.9e} | {r['approach_error'] / r['approach']:.1e} | {r['approach_ratio']:.5f} | {r['shear']:.9e} | {r['shear_error'] / r['shear']:.1e} | {r['shear_ratio']:.5f} |")
     wp = os.path.join(OUT, "crosscheck_wall.json")
     if os.path.exists(wp):
+        print()
+        print("Cylinder approaching a wall, box 200 a (`crosscheck_wall.json`):")
         print()
         print("| gap (cells) | δ/a | FEM F/(μU) | Jeffrey–Onishi | FEM vs exact | FEM level difference | 3π√2 (a/δ)^{3/2} / exact |")
         print("|---|---|---|---|---|---|---|")

@@ -213,7 +213,8 @@ def main():
         for path in a.configs:
             old = json.load(open(path))
             sweep = old["sweep"]
-            sweep[-1]["resistance_traction"] = old["resistance_traction_crosscheck"]
+            if old.get("resistance_traction_crosscheck") is not None:
+                sweep[-1]["resistance_traction"] = old["resistance_traction_crosscheck"]
             if "dep" in old:
                 sweep[-1]["cutoff_widths"] = old["dep"]["cutoff_widths"]
             res = assemble(old["config"], sweep)

@@ -13,14 +13,15 @@ def main():
     for path in sys.argv[1:]:
         r = json.load(open(path))
         print(f"{r['name']}: reference at {r['method']['reference_at']}")
-        M, E = np.array(r["mobility"]["matrix"]), np.array(r["mobility"]["error"])
-        print(f"  mobility: max |error| / max |entry| per row: " + ", ".join(f"{e:.1e}" for e in E.max(1) / np.abs(M).max(1)))
+        if "mobility" in r:  # electric-only references have none
+            M, E = np.array(r["mobility"]["matrix"]), np.array(r["mobility"]["error"])
+            print(f"  mobility: max |error| / max |entry| per row: " + ", ".join(f"{e:.1e}" for e in E.max(1) / np.abs(M).max(1)))
         for i, p in enumerate(r.get("dep", {}).get("particles", [])):
             f, fe = np.array(p["force"]), np.array(p["force_error"])
             fb = np.array(p["force_boundary_form"])
             print(f"  particle {i}: DEP force {f[0]:.10e} {f[1]:.10e} N/m (est. error {fe.max() / np.abs(f).max():.1e} rel),"
                   f" torque {p['torque']:.10e} ({p['torque_error']:.1e}); boundary form differs by {np.abs(fb - f).max() / np.abs(f).max():.1e}")
-        for c in r["cases"]:
+        for c in r.get("cases", []):
             ps = c["particles"]
             vmax = max(np.hypot(*p["velocity"]) for p in ps)
             for i, p in enumerate(ps):

@@ -2,7 +2,9 @@
 //! (`benchmarks/fem/reference/NAME.json`), to compare with the reference's `mobility.matrix`.
 //!
 //! `cargo run --release --example fem_mobility -- REFERENCE.json NX [KEY=VALUE ...]`
-//! keys: `spacing` (marker spacing, cells), `inset` (marker inset, cells), `rtol` (constraint
+//! keys: `coupling` (`interface` or `multiblob`, default the solver's), `control_spacing`,
+//! `control_blob` (the interface coupling's control points and preconditioner blob, cells),
+//! `spacing` (marker spacing, cells), `inset` (marker inset, cells), `rtol` (constraint
 //! tolerance), `stokes_rtol` (tightest inner tolerance), `shift_x`, `shift_y` (every centre
 //! moved by this many cells: the grid-position dependence), `blob_eps`, `blob_cutoff` (the
 //! preconditioner's Stokeslet, cells: it changes the iterations, not the solution). Prints one JSON line: the 3N x 3N
@@ -13,7 +15,7 @@
 use decomposition::Environment;
 use depsim::geometry::{Circle, Ellipse, Pose, Shape};
 use depsim::grid::{Grid, SlabGrid};
-use depsim::physics::hydrodynamics::{HydroOptions, HydroSolver};
+use depsim::physics::hydrodynamics::{HydroMethod, HydroOptions, HydroSolver};
 use depsim::physics::{FluidModel, FluidParams, NetFlux, Particle};
 use serde_json::Value;
 use std::sync::Arc;
@@ -37,8 +39,18 @@ fn main() {
     let mut shift = [0.0, 0.0];
     for kv in &args[3..] {
         let (k, v) = kv.split_once('=').expect("options are KEY=VALUE");
+        if k == "coupling" {
+            opts.method = match v {
+                "interface" => HydroMethod::Interface,
+                "multiblob" => HydroMethod::Multiblob,
+                _ => panic!("coupling: interface or multiblob, got {v}"),
+            };
+            continue;
+        }
         let v: f64 = v.parse().expect("option value: a number");
         match k {
+            "control_spacing" => opts.control_spacing = v,
+            "control_blob" => opts.control_blob = v,
             "spacing" => opts.marker_spacing = v,
             "inset" => opts.marker_inset = v,
             "rtol" => opts.rtol = v,
@@ -127,6 +139,12 @@ fn main() {
             "reference": path,
             "cells": [nx, ny],
             "options": {
+                "coupling": match opts.method {
+                    HydroMethod::Interface => "interface",
+                    HydroMethod::Multiblob => "multiblob",
+                },
+                "control_spacing": opts.control_spacing,
+                "control_blob": opts.control_blob,
                 "spacing": opts.marker_spacing,
                 "inset": opts.marker_inset,
                 "rtol": opts.rtol,

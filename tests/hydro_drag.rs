@@ -1,5 +1,6 @@
 //! Drag on a cylinder translating midway between two plane walls, zero net flux, against
-//! Faxén's series; torque on a rotating cylinder between the walls, converging.
+//! Faxén's series; torque on a rotating cylinder between the walls, converging. Both
+//! couplings (interface and multiblob).
 //!
 //! Reference (drag): Faxén (1946), as quoted by Happel & Brenner, *Low Reynolds Number
 //! Hydrodynamics* (1965), §7-4, and by Ben Richou, Ambari & Naciri, Chem. Eng. Sci. 59 (2004):
@@ -8,7 +9,7 @@
 
 use decomposition::{Comm, Environment};
 use depsim::grid::{Grid, SlabGrid};
-use depsim::physics::hydrodynamics::{HydroOptions, HydroSolver};
+use depsim::physics::hydrodynamics::{HydroMethod, HydroOptions, HydroSolver};
 use depsim::physics::{FluidParams, NetFlux, Particle};
 use std::f64::consts::PI;
 
@@ -24,13 +25,17 @@ fn faxen(k: f64) -> f64 {
 
 /// Drag coefficient F/(μU) and torque coefficient τ/(μ Ω a²) on a channel `1.5 H x H` with
 /// `ny` cells across.
-fn coefficients(comm: &Comm, ny: usize, k: f64) -> (f64, f64) {
+fn coefficients(comm: &Comm, method: HydroMethod, ny: usize, k: f64) -> (f64, f64) {
     let grid = Grid::new(1.5 * HEIGHT, HEIGHT, 3 * ny / 2, ny);
     let slab = SlabGrid::new(grid, comm, 2).unwrap();
     let fluid = FluidParams::new(1e-4, 80.0, MU, 1000.0).with_net_flux(NetFlux::Zero);
     let a = k * HEIGHT / 2.0;
     let p = Particle::circle(a, [0.75 * HEIGHT, HEIGHT / 2.0], 1e-5);
-    let mut solver = HydroSolver::new(&slab, &fluid, HydroOptions::default()).unwrap();
+    let opts = HydroOptions {
+        method,
+        ..Default::default()
+    };
+    let mut solver = HydroSolver::new(&slab, &fluid, opts).unwrap();
     let ps = std::slice::from_ref(&p);
     let f = 2e-9;
     let s = solver.solve(comm, ps, &[([f, 0.0], 0.0)]).unwrap();
@@ -47,7 +52,7 @@ fn coefficients(comm: &Comm, ny: usize, k: f64) -> (f64, f64) {
     assert!(s.converged && s.rigidity_error < 1e-6);
     let torque = t / (MU * s.angular_velocities[0] * a * a);
     println!(
-        "ny {ny} k {k}: a = {:.1} cells, drag {drag:.4} (Faxén {:.4}, error {:+.3}%), torque {torque:.4}, {} iterations",
+        "{method:?} ny {ny} k {k}: a = {:.1} cells, drag {drag:.4} (Faxén {:.4}, error {:+.3}%), torque {torque:.4}, {} iterations",
         a / slab.grid.h,
         faxen(k),
         100.0 * (drag / faxen(k) - 1.0),
@@ -60,21 +65,36 @@ fn coefficients(comm: &Comm, ny: usize, k: f64) -> (f64, f64) {
 fn cylinder_between_walls_matches_faxen_and_converges() {
     let env = Environment::init().unwrap();
     let comm = env.comm();
+    for method in [HydroMethod::Interface, HydroMethod::Multiblob] {
+        check(comm, method);
+    }
+    // The interface coupling at 12.8 cells per radius, k = 0.2: Faxén's four-decimal series
+    // is itself good to ~2e-5 there (the body-fitted check in benchmarks/fem/validate.txt);
+    // measured −7e-5.
+    let d = coefficients(comm, HydroMethod::Interface, 128, 0.2).0;
+    let err = d / faxen(0.2) - 1.0;
+    assert!(
+        err.abs() < 2e-4,
+        "interface coupling: drag error {err} at a = 12.8 cells"
+    );
+}
+
+fn check(comm: &Comm, method: HydroMethod) {
     // a/(H/2) from 0.05 to 0.4, at least 6.4 cells per radius: within 2% of Faxén.
-    let (d128, t128) = coefficients(comm, 128, 0.2);
+    let (d128, t128) = coefficients(comm, method, 128, 0.2);
     for (ny, k, drag) in [
         (256, 0.05, None),
         (128, 0.1, None),
         (128, 0.2, Some(d128)),
         (64, 0.4, None),
     ] {
-        let drag = drag.unwrap_or_else(|| coefficients(comm, ny, k).0);
+        let drag = drag.unwrap_or_else(|| coefficients(comm, method, ny, k).0);
         let err = drag / faxen(k) - 1.0;
         assert!(err.abs() < 0.02, "k = {k}, ny = {ny}: drag error {err}");
     }
     // Refinement: the drag error and the torque both converge.
-    let (d32, t32) = coefficients(comm, 32, 0.2);
-    let (d64, t64) = coefficients(comm, 64, 0.2);
+    let (d32, t32) = coefficients(comm, method, 32, 0.2);
+    let (d64, t64) = coefficients(comm, method, 64, 0.2);
     let e: Vec<f64> = [d32, d64, d128]
         .iter()
         .map(|d| (d / faxen(0.2) - 1.0).abs())

@@ -1,11 +1,13 @@
 //! Two particles: the 6x6 mobility matrix (velocities per unit load) is symmetric and positive
-//! definite to the solver tolerance (Lorentz reciprocity), markers move rigidly, and a
+//! definite (Lorentz reciprocity: to the solver tolerance for the multiblob coupling, whose
+//! spreading is the transpose of its interpolation; converging at second order for the
+//! interface coupling, whose discrete operator is not symmetric), markers move rigidly, and a
 //! warm start from the previous solution cuts the constraint iterations.
 
 use decomposition::Environment;
 use depsim::geometry::{Ellipse, Pose};
 use depsim::grid::{Grid, SlabGrid};
-use depsim::physics::hydrodynamics::{HydroError, HydroOptions, HydroSolver};
+use depsim::physics::hydrodynamics::{HydroError, HydroMethod, HydroOptions, HydroSolver};
 use depsim::physics::{FluidParams, Particle};
 use nalgebra::{DMatrix, SymmetricEigen};
 use std::sync::Arc;
@@ -14,7 +16,26 @@ use std::sync::Arc;
 fn two_particle_mobility_is_symmetric_positive_definite_and_rigid() {
     let env = Environment::init().unwrap();
     let comm = env.comm();
-    let grid = Grid::new(128e-6, 64e-6, 128, 64);
+    let a = check(comm, HydroMethod::Multiblob, 1);
+    assert!(a < 1e-7, "multiblob mobility asymmetry {a}");
+    // The interface coupling's asymmetry is a discretisation error: measured 1.4e-3 at 1 µm
+    // cells (the ellipse's tip radius is 2.25 cells) and 2.8e-4 at 0.5 µm.
+    let coarse = check(comm, HydroMethod::Interface, 1);
+    let fine = check(comm, HydroMethod::Interface, 2);
+    assert!(
+        coarse < 3e-3 && fine < 6e-4,
+        "asymmetry {coarse} then {fine}"
+    );
+    assert!(
+        fine < coarse / 3.0,
+        "asymmetry does not converge: {coarse} then {fine}"
+    );
+}
+
+/// The checks on a 128 µm × 64 µm channel with `refine` × (128 × 64) cells; returns the
+/// mobility's relative asymmetry.
+fn check(comm: &decomposition::Comm, method: HydroMethod, refine: usize) -> f64 {
+    let grid = Grid::new(128e-6, 64e-6, 128 * refine, 64 * refine);
     let slab = SlabGrid::new(grid, comm, 2).unwrap();
     let fluid = FluidParams::water();
     let particles = vec![
@@ -26,6 +47,7 @@ fn two_particle_mobility_is_symmetric_positive_definite_and_rigid() {
         ),
     ];
     let opts = HydroOptions {
+        method,
         rtol: 1e-10,
         stokes_rtol: 1e-12,
         ..Default::default()
@@ -56,8 +78,7 @@ fn two_particle_mobility_is_symmetric_positive_definite_and_rigid() {
         }
     }
     let asym = (&m - m.transpose()).abs().max() / m.abs().max();
-    println!("mobility asymmetry {asym:.2e}");
-    assert!(asym < 1e-7, "mobility asymmetry {asym}");
+    println!("{method:?}, {refine} × (128 × 64): mobility asymmetry {asym:.2e}");
     let eig = SymmetricEigen::new(0.5 * (&m + m.transpose())).eigenvalues;
     let (lo, hi) = (eig.min(), eig.max());
     println!("mobility eigenvalues in [{lo:.3e}, {hi:.3e}]");
@@ -112,4 +133,5 @@ fn two_particle_mobility_is_symmetric_positive_definite_and_rigid() {
     outside[0].body.pose.center[1] = 3e-6;
     let err = solver.solve(comm, &outside, &loads).unwrap_err();
     assert!(err.to_string().contains("particle 0"), "{err}");
+    asym
 }

@@ -1,5 +1,5 @@
-//! 1 vs 2 vs 3 ranks: the rigid-body velocities, the u, v, p fields and a short Navier–Stokes run of
-//! `examples/hydro_ranks.rs` are bitwise identical.
+//! 1 vs 2 vs 3 ranks: the rigid-body velocities and the u, v, p fields of both couplings, and a
+//! short Navier–Stokes run, of `examples/hydro_ranks.rs` are bitwise identical.
 
 use testing::Bounded;
 

@@ -1,5 +1,5 @@
 //! MAC Stokes solver: a discrete manufactured solution is recovered — by the direct Fourier
-//! solve to rounding (also with the time-derivative shift of a Navier–Stokes step), by FGMRES on line multigrid to its tolerance with an iteration count that
+//! solve to rounding (also with a mass source in the continuity rows) (also with the time-derivative shift of a Navier–Stokes step), by FGMRES on line multigrid to its tolerance with an iteration count that
 //! does not grow with the grid; the line multigrid converges at a grid-independent rate.
 
 use decomposition::{Environment, Field, Stagger};
@@ -111,7 +111,61 @@ fn stokes_solver_is_exact_and_grid_independent() {
         its[1] <= its[0] + 4,
         "iterations grow with the grid: {its:?}"
     );
+    mass_source_is_recovered(comm);
     let c: Vec<usize> = [64, 256].iter().map(|&n| poisson_cycles(comm, n)).collect();
     println!("line multigrid V-cycles to 1e-10: {c:?}");
     assert!(c[1] <= c[0] + 2 && c[1] <= 20, "{c:?}");
+}
+
+/// A velocity field that is not divergence-free (v with a mean-mode part, zero on the walls):
+/// the continuity rows `−D u = g` with that field's own `g` recover it to rounding, for both
+/// solvers and with a shift.
+fn mass_source_is_recovered(comm: &decomposition::Comm) {
+    let (nx, ny) = (64, 48);
+    let grid = Grid::new(2.0, 1.5, nx, ny);
+    let slab = SlabGrid::new(grid, comm, GHOST).unwrap();
+    for (method, c) in [
+        (StokesMethod::Fourier, 0.0),
+        (StokesMethod::Fourier, 10.0),
+        (StokesMethod::Multigrid, 0.0),
+    ] {
+        let mut solver = StokesSolver::new(&slab, NetFlux::Free).unwrap();
+        solver.method = method;
+        solver.set_shift(c);
+        let mut exact = solver.zeros();
+        exact.u = Field::from_fn(exact.u.layout().clone(), |i, j| {
+            let (x, y) = (i as f64 / nx as f64, (j as f64 + 0.5) / ny as f64);
+            (TAU * x).cos() * y * (1.0 - y) + 0.3 * y
+        });
+        exact.v = Field::from_fn(exact.v.layout().clone(), |i, j| {
+            let (x, y) = ((i as f64 + 0.5) / nx as f64, j as f64 / ny as f64);
+            (std::f64::consts::PI * y).sin().powi(2) * (1.0 + 0.5 * (TAU * x).sin() + y)
+        });
+        exact.p = Field::from_fn(exact.p.layout().clone(), |i, j| {
+            let (x, y) = ((i as f64 + 0.5) / nx as f64, (j as f64 + 0.5) / ny as f64);
+            (TAU * x).sin() * (y - 0.5) + (TAU * 2.0 * x).cos()
+        });
+        let mut b = solver.zeros();
+        solver.apply(comm, &exact, &mut b);
+        let mut x = solver.zeros();
+        let rep = solver.solve_with_source(comm, &b.u, &b.v, Some(&b.p), &mut x);
+        assert!(rep.krylov.converged, "{rep:?}");
+        let err = [(&exact.u, &x.u), (&exact.v, &x.v), (&exact.p, &x.p)]
+            .iter()
+            .map(|(a, b)| {
+                a.owned_values()
+                    .iter()
+                    .zip(b.owned_values())
+                    .map(|(p, q)| (p - q).abs())
+                    .fold(0.0, f64::max)
+            })
+            .fold(0.0, f64::max);
+        println!("{method:?}, shift {c}: max error {err:.2e}");
+        let tol = if method == StokesMethod::Fourier {
+            1e-11
+        } else {
+            1e-7
+        };
+        assert!(err < tol, "{method:?}, shift {c}: error {err}");
+    }
 }

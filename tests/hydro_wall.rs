@@ -12,7 +12,7 @@ use testing::Bounded;
 
 use decomposition::{Comm, Environment};
 use depsim::grid::{Grid, SlabGrid};
-use depsim::physics::hydrodynamics::{HydroOptions, HydroSolver};
+use depsim::physics::hydrodynamics::{HydroMethod, HydroOptions, HydroSolver};
 use depsim::physics::{FluidParams, Particle};
 use std::f64::consts::PI;
 
@@ -26,14 +26,24 @@ fn jeffrey_onishi(d_over_a: f64) -> f64 {
 
 /// Drag coefficient F/(μU) and the normal velocity (m/s, under a force of −1e-9 N/m) for a radius of `a_cells` cells, centre at `d_over_a` radii above
 /// the wall, a channel `box_radii` radii high and long.
-fn solve(comm: &Comm, a_cells: usize, d_over_a: f64, box_radii: usize) -> (f64, f64) {
+fn solve(
+    comm: &Comm,
+    method: HydroMethod,
+    a_cells: usize,
+    d_over_a: f64,
+    box_radii: usize,
+) -> (f64, f64) {
     let n = a_cells * box_radii;
     let h = RADIUS / a_cells as f64;
     let grid = Grid::new(n as f64 * h, n as f64 * h, n, n);
     let slab = SlabGrid::new(grid, comm, 2).unwrap();
     let fluid = FluidParams::new(1e-4, 80.0, MU, 1000.0);
     let p = Particle::circle(RADIUS, [0.5 * n as f64 * h, d_over_a * RADIUS], 1e-5);
-    let mut solver = HydroSolver::new(&slab, &fluid, HydroOptions::default()).unwrap();
+    let opts = HydroOptions {
+        method,
+        ..Default::default()
+    };
+    let mut solver = HydroSolver::new(&slab, &fluid, opts).unwrap();
     let f = -1e-9;
     let s = solver
         .solve(comm, std::slice::from_ref(&p), &[([0.0, f], 0.0)])
@@ -54,7 +64,7 @@ fn solve(comm: &Comm, a_cells: usize, d_over_a: f64, box_radii: usize) -> (f64, 
     assert!(s.angular_velocities[0].abs() * RADIUS < 1e-9 * v.abs());
     let drag = f / (MU * v);
     println!(
-        "d/a {d_over_a}, a = {a_cells} cells, {n}² cells: F/(μU) = {drag:.4} (Jeffrey–Onishi {:.4}, error {:+.3}%), {} iterations",
+        "{method:?} d/a {d_over_a}, a = {a_cells} cells, {n}² cells: F/(μU) = {drag:.4} (Jeffrey–Onishi {:.4}, error {:+.3}%), {} iterations",
         jeffrey_onishi(d_over_a),
         100.0 * (drag / jeffrey_onishi(d_over_a) - 1.0),
         s.iterations
@@ -62,8 +72,8 @@ fn solve(comm: &Comm, a_cells: usize, d_over_a: f64, box_radii: usize) -> (f64, 
     (drag, v)
 }
 
-fn drag(comm: &Comm, a_cells: usize, d_over_a: f64, box_radii: usize) -> f64 {
-    solve(comm, a_cells, d_over_a, box_radii).0
+fn drag(comm: &Comm, m: HydroMethod, a_cells: usize, d_over_a: f64, box_radii: usize) -> f64 {
+    solve(comm, m, a_cells, d_over_a, box_radii).0
 }
 
 fn error(drag: f64, d_over_a: f64) -> f64 {
@@ -94,29 +104,44 @@ fn cylinder_moving_normal_to_a_wall_matches_jeffrey_onishi_and_converges() {
     let env = Environment::init().unwrap();
     let comm = env.comm();
     // Refinement at d/a = 2 (gap a): a = 4, 8, 16 cells.
-    let (d8, v8) = solve(comm, 8, 2.0, 40);
+    let (d8, v8) = solve(comm, HydroOptions::default().method, 8, 2.0, 40);
     // Same case on 1 rank (here) and 2 ranks (the example): bitwise equal.
     assert_eq!(two_ranks, format!("{v8:e}"), "2 ranks differ from 1 rank");
-    let d = [drag(comm, 4, 2.0, 40), d8, drag(comm, 16, 2.0, 40)];
-    let e: Vec<f64> = d.iter().map(|&x| error(x, 2.0).abs()).collect();
-    assert!(e[2] < e[1] && e[1] < e[0], "errors {e:?}");
-    assert!(e[1] < 0.02 && e[2] < 0.02, "errors {e:?}");
-    // At least first order: each halving of h at least halves the change.
-    let (c1, c2) = ((d[0] - d[1]).abs(), (d[1] - d[2]).abs());
-    assert!(c2 < 0.5 * c1, "changes {c1} then {c2}");
-    // Closer (gap a/2) and farther (gap 2a): within 2% at the stated resolutions.
-    for (a, dd) in [(12, 1.5), (8, 3.0)] {
-        let err = error(drag(comm, a, dd, 40), dd);
-        assert!(err.abs() < 0.02, "d/a = {dd}, a = {a} cells: error {err}");
+    for m in [HydroMethod::Interface, HydroMethod::Multiblob] {
+        let d = [
+            drag(comm, m, 4, 2.0, 40),
+            drag(comm, m, 8, 2.0, 40),
+            drag(comm, m, 16, 2.0, 40),
+        ];
+        let e: Vec<f64> = d.iter().map(|&x| error(x, 2.0).abs()).collect();
+        assert!(e[2] < e[1] && e[1] < e[0], "{m:?}: errors {e:?}");
+        assert!(e[1] < 0.02 && e[2] < 0.02, "{m:?}: errors {e:?}");
+        // At least first order: each halving of h at least halves the change.
+        let (c1, c2) = ((d[0] - d[1]).abs(), (d[1] - d[2]).abs());
+        assert!(c2 < 0.5 * c1, "{m:?}: changes {c1} then {c2}");
+        if m == HydroMethod::Interface {
+            // Second order (measured: errors −0.91%, −0.25%, −0.061%; changes shrink by 3.4).
+            assert!(e[1] < 5e-3 && e[2] < 1e-3, "errors {e:?}");
+            assert!(c2 < 0.4 * c1, "changes {c1} then {c2}");
+        }
+        // Closer (gap a/2) and farther (gap 2a): within 2% at the stated resolutions.
+        for (a, dd) in [(12, 1.5), (8, 3.0)] {
+            let err = error(drag(comm, m, a, dd, 40), dd);
+            assert!(
+                err.abs() < 0.02,
+                "{m:?}: d/a = {dd}, a = {a} cells: error {err}"
+            );
+        }
+        // The box: doubling H and W changes the drag by much less than the 2% tolerance.
+        let big = drag(comm, m, 4, 3.0, 80);
+        let small = drag(comm, m, 4, 3.0, 40);
+        let change = (small / big - 1.0).abs();
+        assert!(
+            change < 1e-3,
+            "{m:?}: box 40 a → 80 a changes the drag by {change}"
+        );
     }
-    // The box: doubling H and W changes the drag by much less than the 2% tolerance.
-    let big = drag(comm, 4, 3.0, 80);
-    let small = drag(comm, 4, 3.0, 40);
-    let change = (small / big - 1.0).abs();
-    assert!(
-        change < 1e-3,
-        "box 40 a → 80 a changes the drag by {change}"
-    );
+    let _ = d8;
 }
 
 /// The normal velocity printed by `hydro_wall 8 2` on `ranks` ranks (the cylinder straddles

@@ -2,6 +2,7 @@
 //! the design's example parses to the values written; every shipped input validates; no
 //! input, however mangled, panics.
 
+use depsim::physics::hydrodynamics::HydroMethod;
 use depsim::physics::{FluidModel, NetFlux};
 use depsim::scene::{Limits, Scene, SceneErrors, ShapeKind, TimeScheme, DEFAULT_SCENE};
 use proptest::prelude::*;
@@ -164,6 +165,12 @@ const SINGLE_PROBLEMS: &[(&str, &str, &str, &str)] = &[
         "[fluid]\nnet_flux = 0",
         "fluid.net_flux",
         "invalid type",
+    ),
+    (
+        "[fluid]",
+        "[fluid]\ncoupling = \"sharp\"",
+        "fluid.coupling",
+        "unknown variant",
     ),
     ("end = 1.0", "end = true", "time.end", "invalid type"),
     (
@@ -639,6 +646,13 @@ fn angles_are_degrees_and_defaults_apply() {
         (s.fluid.model, s.fluid.net_flux),
         (FluidModel::Auto, NetFlux::Free)
     );
+    assert_eq!(s.coupling, HydroMethod::Interface);
+    let multiblob = minimal.replace(
+        "[[particles]]",
+        "[fluid]\ncoupling = \"multiblob\"\n[[particles]]",
+    );
+    let m = Scene::from_toml(&multiblob, "t", &Limits::serial()).unwrap();
+    assert_eq!(m.coupling, HydroMethod::Multiblob);
     assert_eq!(s.particles[0].body.pose.angle, 0.0);
     assert_eq!(
         (s.time.end, s.time.max_step, s.time.scheme),

@@ -2,8 +2,10 @@
 //! of a cell, and a circle as close to a wall, through the library API: the electric solve
 //! against the unbounded multipole solution (imposed on the box sides) where it accepts the
 //! gap, a clear refusal below its stated limit (2 cells between particles, 3 to the box sides);
-//! the rigid-body Stokes solve at every gap, squeezing the pair (and the circle against the
-//! wall): converged, rigid, finite, the approach slowing as the gap closes. (b) `depsim run` on
+//! the rigid-body Stokes solve, squeezing the pair (and the circle against the wall): by the
+//! multiblob coupling at every gap, by the interface coupling down to its limits (1 cell
+//! between boundaries, 2 to a wall) and a clear refusal below: converged, rigid, finite, the
+//! approach slowing as the gap closes. (b) `depsim run` on
 //! a strongly attracting pair (a 10x field) started at the least gap the scene checker
 //! allows: a raised repulsion keeps them apart; the default one loses, and the run stops at
 //! the solver's 2-cell limit naming the pair. (c) A chain of four circles 2.05 cells apart
@@ -16,7 +18,7 @@ mod electric_common;
 use decomposition::{Comm, Environment};
 use depsim::grid::{Grid, SlabGrid};
 use depsim::physics::electrostatics::{solve_forces, ElectricError, ElectricOptions};
-use depsim::physics::hydrodynamics::{HydroOptions, HydroSolver};
+use depsim::physics::hydrodynamics::{HydroError, HydroMethod, HydroOptions, HydroSolver};
 use depsim::physics::multipole::{Cylinder, MultipoleSolution};
 use depsim::physics::Particle;
 use electric_common::*;
@@ -166,23 +168,39 @@ fn electric_near_contact(comm: &Comm) {
     }
 }
 
-/// Rigid solve on a 64² box of 64 µm (h = 1 µm), periodic in x, walls at y = 0, 64 µm:
-/// returns (converged, iterations, rigidity error, velocities).
+/// Converged, iterations, rigidity error, velocities.
+type Solved = (bool, usize, f64, Vec<[f64; 2]>);
+
+/// Rigid solve on a 64² box of 64 µm (h = 1 µm), periodic in x, walls at y = 0, 64 µm.
 fn rigid(
     comm: &Comm,
+    method: HydroMethod,
     particles: &[Particle],
     loads: &[([f64; 2], f64)],
-) -> (bool, usize, f64, Vec<[f64; 2]>) {
-    let slab = SlabGrid::new(Grid::new(64e-6, 64e-6, 64, 64), comm, 2).unwrap();
-    let mut solver = HydroSolver::new(&slab, &fluid(1e-4, 80.0), HydroOptions::default()).unwrap();
-    let s = solver.solve(comm, particles, loads).unwrap();
+) -> Result<Solved, HydroError> {
+    let slab = SlabGrid::new(Grid::new(64e-6, 64e-6, 64, 64), comm, 5).unwrap();
+    let opts = HydroOptions {
+        method,
+        ..Default::default()
+    };
+    let mut solver = HydroSolver::new(&slab, &fluid(1e-4, 80.0), opts).unwrap();
+    let s = solver.solve(comm, particles, loads)?;
     for v in &s.velocities {
         assert!(norm(*v).is_finite(), "velocity {v:?}");
     }
-    (s.converged, s.iterations, s.rigidity_error, s.velocities)
+    Ok((s.converged, s.iterations, s.rigidity_error, s.velocities))
 }
 
+/// Both couplings. The multiblob one solves at every gap; the interface one down to its
+/// stated limits (1 cell between boundaries, 2 to a wall) and refuses below them, naming
+/// the limit.
 fn stokes_near_contact(comm: &Comm) {
+    for method in [HydroMethod::Multiblob, HydroMethod::Interface] {
+        squeeze(comm, method);
+    }
+}
+
+fn squeeze(comm: &Comm, method: HydroMethod) {
     let (a, f0) = (6e-6, 1e-9);
     let mut last = f64::INFINITY;
     for gap in [4.0, 2.0, 1.0, 0.5, 0.25, 0.1] {
@@ -193,10 +211,23 @@ fn stokes_near_contact(comm: &Comm) {
             circle([c[0] + 0.5 * d, c[1]], a, 1e-5),
         ];
         // Squeezed together along the line of centres.
-        let (ok, its, rigid_err, v) = rigid(comm, &ps, &[([f0, 0.0], 0.0), ([-f0, 0.0], 0.0)]);
+        let (ok, its, rigid_err, v) =
+            match rigid(comm, method, &ps, &[([f0, 0.0], 0.0), ([-f0, 0.0], 0.0)]) {
+                Ok(r) => r,
+                Err(e @ HydroError::TooClose { .. }) if method == HydroMethod::Interface => {
+                    assert!(gap < 1.0, "gap {gap} refused: {e}");
+                    assert!(e.to_string().contains("1 grid cell"), "{e}");
+                    continue;
+                }
+                Err(e) => panic!("{method:?}, gap {gap}: {e}"),
+            };
+        assert!(
+            method == HydroMethod::Multiblob || gap >= 1.0,
+            "gap {gap} accepted"
+        );
         let approach = v[0][0] - v[1][0];
         println!(
-            "stokes pair gap {gap} cells: approach velocity {approach:.4e} m/s, {its} \
+            "{method:?} stokes pair gap {gap} cells: approach velocity {approach:.4e} m/s, {its} \
              iterations, rigidity error {rigid_err:.1e}"
         );
         assert!(
@@ -216,10 +247,22 @@ fn stokes_near_contact(comm: &Comm) {
     let mut last = f64::INFINITY;
     for gap in [4.0, 2.0, 1.0, 0.5, 0.25, 0.1] {
         let ps = [circle([32.3e-6, a + gap * 1e-6], a, 1e-5)];
-        let (ok, its, rigid_err, v) = rigid(comm, &ps, &[([0.0, -f0], 0.0)]);
+        let (ok, its, rigid_err, v) = match rigid(comm, method, &ps, &[([0.0, -f0], 0.0)]) {
+            Ok(r) => r,
+            Err(e @ HydroError::WallClearance { .. }) if method == HydroMethod::Interface => {
+                assert!(gap < 2.0, "wall gap {gap} refused: {e}");
+                assert!(e.to_string().contains("2 grid cells"), "{e}");
+                continue;
+            }
+            Err(e) => panic!("{method:?}, wall gap {gap}: {e}"),
+        };
+        assert!(
+            method == HydroMethod::Multiblob || gap >= 2.0,
+            "wall gap {gap} accepted"
+        );
         let approach = -v[0][1];
         println!(
-            "stokes wall gap {gap} cells: approach velocity {approach:.4e} m/s, {its} \
+            "{method:?} stokes wall gap {gap} cells: approach velocity {approach:.4e} m/s, {its} \
              iterations, rigidity error {rigid_err:.1e}"
         );
         assert!(ok && its <= 60, "wall gap {gap}: not converged ({its})");

@@ -4,3 +4,4 @@
 pub mod delta;
 pub mod ib;
 pub mod iim;
+pub mod iim_stokes;

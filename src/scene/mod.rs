@@ -20,6 +20,7 @@ pub use validate::DEFAULT_TOLERANCE_CELLS;
 pub use error::{SceneError, SceneErrors};
 
 use crate::grid::Grid;
+use crate::physics::hydrodynamics::HydroMethod;
 use crate::physics::{ElectricParams, FluidParams, Particle};
 use std::path::{Path, PathBuf};
 
@@ -160,6 +161,8 @@ pub struct Scene {
     pub grid: Grid,
     pub electric: ElectricParams,
     pub fluid: FluidParams,
+    /// `[fluid] coupling`: how the rigid particles enter the flow.
+    pub coupling: HydroMethod,
     pub particles: Vec<Particle>,
     /// One entry per particle, same order.
     pub info: Vec<ParticleInfo>,

@@ -57,6 +57,13 @@ pub enum RawNetFlux {
     Zero,
 }
 
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum RawCoupling {
+    Interface,
+    Multiblob,
+}
+
 #[derive(Debug, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RawFluid {
@@ -69,6 +76,8 @@ pub struct RawFluid {
     pub density: Option<f64>,
     pub model: Option<RawModel>,
     pub net_flux: Option<RawNetFlux>,
+    /// How rigid particles enter the flow.
+    pub coupling: Option<RawCoupling>,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]

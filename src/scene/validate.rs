@@ -12,6 +12,7 @@ use super::read::Lines;
 use super::{Limits, OutputParams, RepulsionParams, Scene, SolverParams, TimeParams, TimeScheme};
 use crate::grid::Grid;
 use crate::physics::electrostatics::resolution::MIN_GAP_CELLS;
+use crate::physics::hydrodynamics::HydroMethod;
 use crate::physics::{check_conductivity, ElectricParams, FluidModel, FluidParams, NetFlux};
 use decomposition::Partition;
 
@@ -73,6 +74,7 @@ pub fn validate(
         grid: grid?,
         electric: electric?,
         fluid: fluid?,
+        coupling: coupling(raw.fluid.as_ref()),
         particles: particles?,
         info,
         time: time?,
@@ -230,6 +232,14 @@ fn fluid(c: &mut Checker, f: Option<&RawFluid>) -> Option<FluidParams> {
             .with_model(model)
             .with_net_flux(net_flux),
     )
+}
+
+/// `[fluid] coupling`, the interface method by default.
+fn coupling(f: Option<&RawFluid>) -> HydroMethod {
+    match f.and_then(|f| f.coupling) {
+        Some(RawCoupling::Multiblob) => HydroMethod::Multiblob,
+        Some(RawCoupling::Interface) | None => HydroMethod::Interface,
+    }
 }
 
 /// Default local error tolerance per step, in cells.

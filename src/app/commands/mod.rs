@@ -38,6 +38,7 @@ pub fn electric_options(scene: &Scene) -> ElectricOptions {
 /// Rigid-body solver options from the scene's `[solver]` table.
 pub fn hydro_options(scene: &Scene) -> HydroOptions {
     HydroOptions {
+        method: scene.coupling,
         rtol: scene.solver.fluid_tolerance,
         stokes_rtol: scene.solver.fluid_tolerance * 1e-2,
         max_iterations: scene.solver.max_iterations,

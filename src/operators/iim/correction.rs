@@ -56,7 +56,7 @@ pub struct Crossings {
 }
 
 /// Root of `f` on `[0, 1]` given a sign change, by the Illinois variant of regula falsi.
-fn root01(f: impl Fn(f64) -> f64) -> f64 {
+pub(crate) fn root01(f: impl Fn(f64) -> f64) -> f64 {
     let (mut a, mut b) = (0.0, 1.0);
     let (mut fa, mut fb) = (f(a), f(b));
     let mut side = 0;

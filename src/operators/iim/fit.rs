@@ -92,26 +92,12 @@ impl LocalFit {
     }
 
     fn solve(pts: &[Candidate], h: f64) -> Option<Self> {
-        let basis = |d: [f64; 3]| {
-            let (x, y) = (d[0] / h, d[1] / h);
-            Vector6::new(1.0, x, y, x * x, x * y, y * y)
-        };
-        let mut m = Matrix6::<f64>::zeros();
-        for (_, d, _) in pts {
-            let b = basis(*d);
-            m += b * b.transpose() * d[2];
-        }
-        let inv = m.try_inverse()?;
+        let offsets: Vec<[f64; 3]> = pts.iter().map(|(_, d, _)| *d).collect();
+        let weights = quadratic_weights(&offsets, h)?;
         let points = pts
             .iter()
-            .map(|&(cell, d, jump)| {
-                let c = inv * basis(d) * d[2];
-                FitPoint {
-                    cell,
-                    w: [c[0], c[1] / h, c[2] / h],
-                    jump,
-                }
-            })
+            .zip(weights)
+            .map(|(&(cell, _, jump), w)| FitPoint { cell, w, jump })
             .collect();
         Some(Self { points })
     }
@@ -129,4 +115,62 @@ impl LocalFit {
         }
         out
     }
+}
+
+/// Weights of the weighted least-squares quadratic through points at offsets `(dx, dy)` with
+/// weights `ω` (`pts[p] = [dx, dy, ω]`) from the fit centre: the fitted value and gradient
+/// there are `Σ_p w_p u_p` with `w_p = [value, ∂/∂x, ∂/∂y]`. `None` if the points do not
+/// determine a quadratic.
+pub fn quadratic_weights(pts: &[[f64; 3]], h: f64) -> Option<Vec<[f64; 3]>> {
+    let basis = |d: [f64; 3]| {
+        let (x, y) = (d[0] / h, d[1] / h);
+        Vector6::new(1.0, x, y, x * x, x * y, y * y)
+    };
+    let mut m = Matrix6::<f64>::zeros();
+    for d in pts {
+        let b = basis(*d);
+        m += b * b.transpose() * d[2];
+    }
+    let inv = m.try_inverse()?;
+    Some(
+        pts.iter()
+            .map(|&d| {
+                let c = inv * basis(d) * d[2];
+                [c[0], c[1] / h, c[2] / h]
+            })
+            .collect(),
+    )
+}
+
+/// The value weights of the weighted least-squares polynomial of total degree `degree`
+/// through points at offsets `pts[p] = [dx, dy, ω]` (units of `h`) from the fit centre:
+/// the fitted value there is `Σ_p w_p u_p`. `None` if the points do not determine it.
+pub fn polynomial_value_weights(pts: &[[f64; 3]], degree: usize) -> Option<Vec<f64>> {
+    let powers: Vec<(i32, i32)> = (0..=degree as i32)
+        .flat_map(|d| (0..=d).map(move |b| (d - b, b)))
+        .collect();
+    let nb = powers.len();
+    let basis = |d: &[f64; 3]| -> Vec<f64> {
+        powers
+            .iter()
+            .map(|&(a, b)| d[0].powi(a) * d[1].powi(b))
+            .collect()
+    };
+    let mut m = nalgebra::DMatrix::<f64>::zeros(nb, nb);
+    let rows: Vec<Vec<f64>> = pts.iter().map(basis).collect();
+    for (r, d) in rows.iter().zip(pts) {
+        for i in 0..nb {
+            for j in 0..nb {
+                m[(i, j)] += r[i] * r[j] * d[2];
+            }
+        }
+    }
+    let inv = m.try_inverse()?;
+    // The value is the first coefficient: w_p = (M⁻¹ b_p ω_p)[0] = Σ_j inv[0][j] b_p[j] ω_p.
+    Some(
+        rows.iter()
+            .zip(pts)
+            .map(|(r, d)| (0..nb).map(|j| inv[(0, j)] * r[j]).sum::<f64>() * d[2])
+            .collect(),
+    )
 }

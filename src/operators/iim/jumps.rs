@@ -2,8 +2,8 @@
 //!
 //! Control points sit at equal steps of the curve parameter `t_k = 2πk/N` (the markers of
 //! [`MarkerSet::uniform`]). Between them `q` and `dq/dt` are interpolated by periodic 4-point
-//! Lagrange polynomials in `t`; `dq/dt` at control points is the periodic 4th-order central
-//! difference. `dq/ds = (dq/dt)/|X'(t)|`.
+//! Lagrange polynomials in `t`; `dq/dt` (and `d²q/dt²`) at control points are periodic
+//! 4th-order central differences. `dq/ds = (dq/dt)/|X'(t)|`.
 
 use crate::geometry::{MarkerSet, Pose, Shape, Vec2};
 
@@ -100,9 +100,22 @@ impl ControlPoints {
         }
     }
 
-    /// `(q, dq/dt)` at parameter `t` by periodic 4-point Lagrange interpolation.
-    pub fn interpolate(&self, t: f64, q: &[f64], dq_dt: &[f64]) -> (f64, f64) {
-        let n = q.len() as isize;
+    /// `d²q/dt²` at every control point (periodic 4th-order central differences).
+    pub fn d2q_dt2(&self, q: &[f64]) -> Vec<f64> {
+        let n = q.len();
+        let c = 1.0 / (12.0 * self.dt() * self.dt());
+        (0..n)
+            .map(|k| {
+                let at = |o: isize| q[(k as isize + o).rem_euclid(n as isize) as usize];
+                c * (-at(2) + 16.0 * at(1) - 30.0 * at(0) + 16.0 * at(-1) - at(-2))
+            })
+            .collect()
+    }
+
+    /// The periodic 4-point Lagrange stencil at parameter `t`: control indices and weights,
+    /// so that a value at `t` is `Σ w[o] q[k[o]]`.
+    pub fn lagrange_stencil(&self, t: f64) -> ([usize; 4], [f64; 4]) {
+        let n = self.len() as isize;
         let s = t.rem_euclid(std::f64::consts::TAU) / self.dt();
         let k0 = s.floor() as isize;
         let x = s - k0 as f64;
@@ -113,11 +126,17 @@ impl ControlPoints {
             -(x + 1.0) * x * (x - 2.0) / 2.0,
             (x + 1.0) * x * (x - 1.0) / 6.0,
         ];
+        let k = std::array::from_fn(|o| (k0 - 1 + o as isize).rem_euclid(n) as usize);
+        (k, w)
+    }
+
+    /// `(q, dq/dt)` at parameter `t` by periodic 4-point Lagrange interpolation.
+    pub fn interpolate(&self, t: f64, q: &[f64], dq_dt: &[f64]) -> (f64, f64) {
+        let (k, w) = self.lagrange_stencil(t);
         let (mut a, mut b) = (0.0, 0.0);
-        for (o, wo) in w.iter().enumerate() {
-            let k = (k0 - 1 + o as isize).rem_euclid(n) as usize;
-            a += wo * q[k];
-            b += wo * dq_dt[k];
+        for (wo, &ko) in w.iter().zip(&k) {
+            a += wo * q[ko];
+            b += wo * dq_dt[ko];
         }
         (a, b)
     }

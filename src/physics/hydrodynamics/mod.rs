@@ -13,6 +13,8 @@
 
 pub mod inertial;
 mod report;
+mod scaling;
+pub mod sharp;
 
 pub use report::{ParticleVelocityReport, RigidReport};
 
@@ -20,10 +22,11 @@ use crate::geometry::{MarkerSet, Vec2};
 use crate::grid::SlabGrid;
 use crate::operators::ib::MarkerCloud;
 use crate::physics::{FluidParams, Particle};
-use crate::solvers::krylov::{KrylovParams, KrylovReport};
+use crate::solvers::krylov::KrylovParams;
 use crate::solvers::rigid::{self, BlobModel, BodyMarkers, RigidPreconditioner};
 use crate::solvers::stokes::{StokesMethod, StokesSolver, StokesVec};
 use decomposition::{Comm, DecompositionError, Field};
+use scaling::{Outcome, Scaled};
 use std::time::Instant;
 
 /// Errors of the hydrodynamic solve; each names the quantity at fault.
@@ -47,6 +50,19 @@ pub enum HydroError {
         force: Vec2,
         torque: f64,
     },
+    #[error("particle {particle}: its boundary comes within {gap:e} m of a wall; the interface coupling needs {clearance:e} m (2 grid cells; the multiblob coupling has no such limit)")]
+    WallClearance {
+        particle: usize,
+        gap: f64,
+        clearance: f64,
+    },
+    #[error("particles {a} and {b} are {gap:e} m apart; the interface coupling needs {limit:e} m (1 grid cell) between boundaries (the multiblob coupling has no such limit)")]
+    TooClose {
+        a: usize,
+        b: usize,
+        gap: f64,
+        limit: f64,
+    },
     #[error("fluid.viscosity must be positive and finite, got {0}")]
     Viscosity(f64),
     #[error("hydrodynamics options: {0}")]
@@ -61,9 +77,24 @@ pub enum HydroError {
 /// Loosest relative tolerance of an inner Stokes solve.
 const MAX_INNER_RTOL: f64 = 1e-6;
 
+/// How the rigid boundaries enter the flow.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum HydroMethod {
+    /// Sharp interface: the immersed interface method with the force density on control
+    /// points as unknown ([`sharp`]).
+    Interface,
+    /// The rigid multiblob immersed boundary method (regularised kernel, inset markers).
+    Multiblob,
+}
+
 /// Numerical options of the rigid-body solve.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct HydroOptions {
+    pub method: HydroMethod,
+    /// Interface method: control-point spacing along each boundary, grid cells.
+    pub control_spacing: f64,
+    /// Interface method: preconditioner blob size per control spacing.
+    pub control_blob: f64,
     /// Marker spacing along each boundary, in grid cells (1–4; 2 conditions the constraint
     /// solve best, Kallemov et al. 2016).
     pub marker_spacing: f64,
@@ -89,6 +120,9 @@ pub struct HydroOptions {
 impl Default for HydroOptions {
     fn default() -> Self {
         Self {
+            method: HydroMethod::Interface,
+            control_spacing: 2.0,
+            control_blob: 0.25,
             marker_spacing: 2.0,
             marker_inset: 0.43,
             rtol: 1e-8,
@@ -118,6 +152,9 @@ pub struct RigidSolution {
     pub residual: f64,
     pub converged: bool,
     /// Largest |fluid velocity − rigid velocity| at a marker over the largest rigid marker speed.
+    /// Interface coupling: at a control point, the fitted velocity with the uniform normal
+    /// part that closes each body's discrete flux balance (a discretisation error, measured
+    /// 4e-5 of the speed at 8 cells per radius near a wall, 5e-7 at 32; docs/hydrodynamics.md).
     pub rigidity_error: f64,
     /// Mean pressure gradient dp/dx holding the flux at zero (`NetFlux::Zero`), Pa/m.
     pub mean_pressure_gradient: f64,
@@ -155,6 +192,18 @@ impl HydroSolver {
             return Err(HydroError::Options(format!(
                 "marker_inset must lie in [0, 1] grid cells, got {}",
                 options.marker_inset
+            )));
+        }
+        if !(0.5..=4.0).contains(&options.control_spacing) {
+            return Err(HydroError::Options(format!(
+                "control_spacing must lie in [0.5, 4] grid cells, got {}",
+                options.control_spacing
+            )));
+        }
+        if !(options.control_blob > 0.0 && options.control_blob.is_finite()) {
+            return Err(HydroError::Options(format!(
+                "control_blob must be positive and finite, got {}",
+                options.control_blob
             )));
         }
         if !(0.5..=4.0).contains(&options.marker_spacing) {
@@ -305,6 +354,9 @@ impl HydroSolver {
             )));
         }
         self.stokes.set_shift(shift);
+        if self.options.method == HydroMethod::Interface {
+            return self.solve_sharp(comm, particles, loads, drive, t0);
+        }
         let (h, mu) = (self.slab.grid.h, self.fluid.viscosity);
         let (pos, bodies) = self.markers(particles)?;
         let nm = pos.len();
@@ -315,38 +367,16 @@ impl HydroSolver {
         let background = drive
             .as_ref()
             .map(|d| self.driven_flow(comm, &cloud, d, &mut stokes_its));
-        let w_scale = background.as_ref().map_or(0.0, |(_, w, _)| {
-            w.iter()
-                .fold(0.0f64, |m, v| m.max(v[0].abs()).max(v[1].abs()))
-        });
-        let fs = loads
-            .iter()
-            .map(|(f, t)| f[0].abs().max(f[1].abs()).max(t.abs() / h))
-            .fold(mu * w_scale, f64::max);
-        let scaled: Vec<[f64; 3]> = loads
-            .iter()
-            .map(|(f, t)| {
-                if fs > 0.0 {
-                    [f[0] / fs, f[1] / fs, t / (h * fs)]
-                } else {
-                    [0.0; 3]
-                }
-            })
-            .collect();
-        let w: Vec<f64> = match &background {
-            Some((_, w, _)) if fs > 0.0 => w
-                .iter()
-                .flat_map(|v| [v[0] * mu / fs, v[1] * mu / fs])
-                .collect(),
-            _ => Vec::new(),
-        };
+        let flat: Option<Vec<f64>> = background
+            .as_ref()
+            .map(|(_, w, _)| w.iter().flat_map(|v| [v[0], v[1]]).collect());
+        let Scaled {
+            fs,
+            loads: scaled,
+            background: w,
+        } = scaling::scale(loads, h, mu, flat.as_deref());
         let pre = RigidPreconditioner::new(bodies, self.options.blob)?;
-        let params = KrylovParams {
-            rtol: self.options.rtol,
-            atol: 0.0,
-            max_iters: self.options.max_iterations,
-            restart: self.options.restart.max(1),
-        };
+        let params = self.krylov_params();
         let mut x = std::mem::take(&mut self.warm);
         let tight = self.options.stokes_rtol;
         let report = if fs > 0.0 {
@@ -367,69 +397,40 @@ impl HydroSolver {
         } else {
             // No load and no flow to carry the particles: no motion.
             x = vec![0.0; 2 * nm + 3 * particles.len()];
-            KrylovReport {
-                iterations: 0,
-                residual: 0.0,
-                rhs_norm: 0.0,
-                converged: true,
-            }
+            scaling::at_rest()
         };
         // The flow of the converged forces, and the rigidity check on it.
-        let (mut vel, beta) =
-            self.stokes_response(comm, &cloud, &x[..2 * nm], tight, &mut stokes_its);
-        for (v, b) in vel.iter_mut().zip(w.chunks_exact(2)) {
-            v[0] += b[0];
-            v[1] += b[1];
+        let (vel, beta) = self.stokes_response(comm, &cloud, &x[..2 * nm], tight, &mut stokes_its);
+        let mut fluid: Vec<f64> = vel.iter().flat_map(|v| [v[0], v[1]]).collect();
+        for (v, b) in fluid.iter_mut().zip(&w) {
+            *v += b;
         }
-        let mut state = self.work.as_ref().expect("solved").0.clone();
-        let rigid_vel = rigid::rigid_marker_velocities(pre.bodies(), &x[2 * nm..]);
-        let (mut err, mut scale) = (0.0f64, 0.0f64);
-        for (a, b) in vel.iter().zip(&rigid_vel) {
-            err = err.max((a[0] - b[0]).hypot(a[1] - b[1]));
-            scale = scale.max(b[0].hypot(b[1]));
-        }
-        let (uv, pv) = (fs / mu, fs / h);
-        for f in [&mut state.u, &mut state.v] {
-            f.raw_mut().iter_mut().for_each(|x| *x *= uv);
-        }
-        state.p.raw_mut().iter_mut().for_each(|x| *x *= pv);
-        let mut mean_pressure_gradient = -beta * fs / (h * h);
-        if let Some((flow, _, gradient)) = &background {
-            for (a, b) in [
-                (&mut state.u, &flow.u),
-                (&mut state.v, &flow.v),
-                (&mut state.p, &flow.p),
-            ] {
-                a.raw_mut()
-                    .iter_mut()
-                    .zip(b.raw())
-                    .for_each(|(x, y)| *x += y);
-            }
-            mean_pressure_gradient += gradient;
-        }
-        let y = &x[2 * nm..];
-        let velocities = (0..particles.len())
-            .map(|k| [y[3 * k] * uv, y[3 * k + 1] * uv])
-            .collect();
-        let angular_velocities = (0..particles.len())
-            .map(|k| y[3 * k + 2] * uv / h)
-            .collect();
-        self.warm = x.iter().map(|v| v * fs).collect();
-        Ok(RigidSolution {
-            velocities,
-            angular_velocities,
-            iterations: report.iterations,
-            stokes_iterations: stokes_its,
-            residual: report.residual / report.rhs_norm.max(f64::MIN_POSITIVE),
-            converged: report.converged,
-            rigidity_error: if scale > 0.0 { err / scale } else { err },
-            mean_pressure_gradient,
+        let state = self.work.as_ref().expect("solved").0.clone();
+        let rigid = rigid::rigid_marker_velocities(pre.bodies(), &x[2 * nm..]);
+        let (sol, warm) = Outcome {
+            x,
             markers: nm,
-            wall_time: t0.elapsed().as_secs_f64(),
-            u: state.u,
-            v: state.v,
-            p: state.p,
-        })
+            report,
+            stokes_iterations: stokes_its,
+            state,
+            beta,
+            background: background.as_ref().map(|(f, _, g)| (f, *g)),
+            fluid,
+            rigid,
+        }
+        .finish(h, mu, fs, t0);
+        self.warm = warm;
+        Ok(sol)
+    }
+
+    /// Parameters of the constraint solve's FGMRES.
+    fn krylov_params(&self) -> KrylovParams {
+        KrylovParams {
+            rtol: self.options.rtol,
+            atol: 0.0,
+            max_iters: self.options.max_iterations,
+            restart: self.options.restart.max(1),
+        }
     }
 
     /// The flow of the drive's body force alone in physical units (u, v m/s; p Pa), its

@@ -5,8 +5,9 @@
 //! may grow as the outer residual falls: the operator is asked for relative accuracy
 //! `η_k = clamp(0.1 ε |b| / |r_{k−1}|, η_min, η_max)` (ε the outer tolerance), so the last
 //! outer iterations use cheap inner solves. Restart residuals `b − A x` are computed at
-//! `η_min`. The warm start is first scaled by the best factor α (one product). Replicated
-//! vectors: every rank runs the same arithmetic. The iteration is
+//! `η_min`; a product with the zero vector (a cold start) is zero and costs no solve. The
+//! warm start is first scaled by the best factor α (one product). Replicated vectors: every
+//! rank runs the same arithmetic. The iteration is
 //! [`crate::solvers::krylov::fgmres_core`]; this module chooses the accuracies.
 
 use crate::solvers::krylov::{fgmres_core, KrylovParams, KrylovReport, LocalSpace, Product, Space};
@@ -33,7 +34,14 @@ pub fn relaxed_fgmres(
     let mut xv = x.to_vec();
     let report = fgmres_core(
         &LocalSpace,
-        |v, w, product| apply(v, w, accuracy(product)),
+        |v, w, product| {
+            if v.iter().all(|x| *x == 0.0) {
+                // A cold start (or any zero vector): A·0 = 0 without an inner solve.
+                w.fill(0.0);
+            } else {
+                apply(v, w, accuracy(product))
+            }
+        },
         |r, z, _| precond(r, z),
         &b,
         &mut xv,

@@ -8,7 +8,7 @@
 //! ```text
 //!   (c + λ + T_u) û + a p̂ = f̂_u        T_u: −∂yy with the no-slip ghost u(−1) = −u(0)
 //!   (c + λ + T_v) v̂ + ∂y⁻ p̂ = f̂_v      v̂ = 0 on the wall rows
-//!   ā û − ∂y⁺ v̂ = 0                     (−D u = 0)
+//!   ā û − ∂y⁺ v̂ = ĝ                     (−D u = g; g = 0 unless a mass source is given)
 //! ```
 //! With `a = |a| e^{iφ}` the substitution `p̂ = e^{−iφ} p̃`, `v̂ = e^{−iφ} ṽ` (and the v and
 //! continuity rows multiplied by `e^{iφ}`) makes every coefficient real (`|a| = √λ`): one real
@@ -16,7 +16,11 @@
 //! Unknowns of row j are ordered `(û_j, p̃_j, ṽ_{j+1})`, so the system has 3 sub- and 3
 //! super-diagonals and is solved by [`BandedLu`] with partial pivoting. The mean mode
 //! (`k = 0`) decouples: `(c + T_u) û = f̂_u` (the line smoother's column solve), `v̂ = 0`,
-//! `p̂_j − p̂_{j−1} = f̂_v(j)`; its pressure constant is fixed by a zero mean.
+//! `p̂_j − p̂_{j−1} = f̂_v(j)`; its pressure constant is fixed by a zero mean. With a mass
+//! source g (the immersed interface corrections of the continuity rows), the mean mode has
+//! `v̂_{j+1} = v̂_j − ĝ_j` from the bottom wall and `p̂_j − p̂_{j−1} = f̂_v(j) − (c + T_v) v̂_j`;
+//! the walls admit only a source of zero total, so its mean is removed first (the discrete
+//! solvability condition of the periodic channel).
 //!
 //! Slabs: the fields arrive in column slabs; they are transposed to row slabs for the
 //! transforms along x, and the spectra to wavenumber slabs for the solves in y (and back),
@@ -75,12 +79,13 @@ pub struct FourierStokes {
 struct Scratch {
     send: Vec<f64>,
     recv: Vec<f64>,
-    /// Rows of (f_u, f_v), then their spectra, `nr × nx` each.
+    /// Rows of (f_u, f_v, g), then their spectra, `nr × nx` each (`sg` empty without g).
     su: Vec<C>,
     sv: Vec<C>,
+    sg: Vec<C>,
     /// One wavenumber's right-hand side / solution pairs, and the mean mode's parts.
     b: Vec<[f64; 2]>,
-    mean: [Vec<C>; 5],
+    mean: [Vec<C>; 6],
     column: Vec<f64>,
     /// Rows of (u, p, v) spectra, `3 nr × nx`.
     spec: Vec<C>,
@@ -168,12 +173,15 @@ fn mode_system(k: usize, nx: usize, ny: usize, shift: f64) -> Result<BandedLu, S
 }
 
 /// The mean mode: `û` from `T_u û = f̂_u` (real and imaginary parts in turn, through `tmp`),
-/// `p̂` (zero mean) and `v̂ = 0`.
+/// `v̂` from the mass source `ĝ` (zero without one, its total removed), and `p̂` (zero mean).
+#[allow(clippy::too_many_arguments)]
 fn mean_mode(
     tu: &ColumnSolver,
+    shift: f64,
     tmp: &mut Vec<f64>,
     fu: &[C],
     fv: &[C],
+    g: Option<&[C]>,
     u: &mut [C],
     p: &mut [C],
     v: &mut [C],
@@ -188,13 +196,25 @@ fn mean_mode(
     for ((uj, &r), &i) in u.iter_mut().zip(&re).zip(tmp.iter()) {
         *uj = C::new(r, i);
     }
+    v.iter_mut().for_each(|x| *x = C::new(0.0, 0.0));
+    if let Some(g) = g {
+        let gm = g.iter().sum::<C>() / ny as f64;
+        for j in 0..ny - 1 {
+            v[j + 1] = v[j] - (g[j] - gm);
+        }
+    }
     p[0] = C::new(0.0, 0.0);
     for j in 1..ny {
-        p[j] = p[j - 1] + fv[j];
+        let above = if j + 1 < ny {
+            v[j + 1]
+        } else {
+            C::new(0.0, 0.0)
+        };
+        let tv = (shift + 2.0) * v[j] - v[j - 1] - above;
+        p[j] = p[j - 1] + fv[j] - tv;
     }
     let mean = p.iter().sum::<C>() / ny as f64;
     p.iter_mut().for_each(|x| *x -= mean);
-    v.iter_mut().for_each(|x| *x = C::new(0.0, 0.0));
 }
 
 impl FourierStokes {
@@ -260,61 +280,111 @@ impl FourierStokes {
     /// Solves `(c − Δ)u + Gp = (fu, fv)`, `−D u = 0` into `x` (owned values; halos untouched).
     /// The pressure has zero mean; the wall rows of v are zero (those of `fv` are ignored).
     pub fn solve(&mut self, comm: &Comm, fu: &Field, fv: &Field, x: &mut StokesVec) {
+        self.solve_with_source(comm, fu, fv, None, x);
+    }
+
+    /// The same with the continuity rows `−D u = g` (`g` on cells; its mean is removed, see
+    /// the module notes).
+    pub fn solve_with_source(
+        &mut self,
+        comm: &Comm,
+        fu: &Field,
+        fv: &Field,
+        g: Option<&Field>,
+        x: &mut StokesVec,
+    ) {
         let (nx, ny, me) = (self.nx, self.ny, self.rank);
         let ranks = self.cols.len();
         let my_cols = self.cols[me].clone();
         let (nr, nm) = (self.rows[me].len(), self.modes[me].len());
         let zero = C::new(0.0, 0.0);
         let sc_ = &mut self.scratch;
-        let g = fu.layout().ghost;
+        let gh = fu.layout().ghost;
+        // Fields carried through the transforms: (f_u, f_v[, g]).
+        let nf = if g.is_some() { 3 } else { 2 };
         let mut sc = vec![0; ranks];
 
-        // Column slabs → row slabs: (fu, fv) of rows j < ny (row 0 of v is a wall: zero).
+        // Column slabs → row slabs: (fu, fv, g) of rows j < ny (row 0 of v is a wall: zero).
         sc_.send.clear();
         for (r, rows) in self.rows.iter().enumerate() {
             for i in my_cols.clone() {
                 let (cu, cv) = (fu.column(i as isize), fv.column(i as isize));
+                let cg = g.map(|g| (g.column(i as isize), g.layout().ghost));
                 for j in rows.clone() {
-                    let fvj = if j == 0 { 0.0 } else { cv[g + j] };
-                    sc_.send.extend([cu[g + j], fvj]);
+                    let fvj = if j == 0 { 0.0 } else { cv[gh + j] };
+                    sc_.send.extend([cu[gh + j], fvj]);
+                    if let Some((cg, gg)) = cg {
+                        sc_.send.push(cg[gg + j]);
+                    }
                 }
             }
-            sc[r] = 2 * my_cols.len() * rows.len();
+            sc[r] = nf * my_cols.len() * rows.len();
         }
-        let rc: Vec<usize> = self.cols.iter().map(|c| 2 * c.len() * nr).collect();
+        let rc: Vec<usize> = self.cols.iter().map(|c| nf * c.len() * nr).collect();
         comm.all_to_all_f64_into(&sc_.send, &sc, &rc, &mut sc_.recv);
         sc_.su.resize(nr * nx, zero);
         sc_.sv.resize(nr * nx, zero);
+        sc_.sg.resize(if nf == 3 { nr * nx } else { 0 }, zero);
         // Received in the order of columns i (all ranks' columns in turn), then row.
-        let (recv, su, sv) = (&sc_.recv, &mut sc_.su, &mut sc_.sv);
+        let (recv, su, sv, sg) = (&sc_.recv, &mut sc_.su, &mut sc_.sv, &mut sc_.sg);
         tiled(nx, nr, |i, jl| {
-            let o = 2 * (i * nr + jl);
+            let o = nf * (i * nr + jl);
             su[jl * nx + i] = C::new(recv[o], 0.0);
             sv[jl * nx + i] = C::new(recv[o + 1], 0.0);
+            if nf == 3 {
+                sg[jl * nx + i] = C::new(recv[o + 2], 0.0);
+            }
         });
         if nr > 0 {
             self.forward.process(&mut sc_.su);
             self.forward.process(&mut sc_.sv);
+            if nf == 3 {
+                self.forward.process(&mut sc_.sg);
+            }
         }
 
-        // Row slabs → wavenumber slabs: (f̂u, f̂v) for k ≤ nx/2.
+        // Row slabs → wavenumber slabs: (f̂u, f̂v[, ĝ]) for k ≤ nx/2, wavenumber-major, so
+        // that each wavenumber's column arrives contiguous from every rank.
         sc_.send.clear();
         for (r, modes) in self.modes.iter().enumerate() {
-            for jl in 0..nr {
-                for k in modes.clone() {
-                    let (a, b) = (sc_.su[jl * nx + k], sc_.sv[jl * nx + k]);
-                    sc_.send.extend([a.re, a.im, b.re, b.im]);
+            let start = sc_.send.len();
+            let (k0, nk) = (modes.start, modes.len());
+            sc_.send.resize(start + 2 * nf * nr * nk, 0.0);
+            let (send, su, sv, sg) = (&mut sc_.send[start..], &sc_.su, &sc_.sv, &sc_.sg);
+            tiled(nk, nr, |kl, jl| {
+                let o = 2 * nf * (kl * nr + jl);
+                let i = jl * nx + k0 + kl;
+                let (a, b) = (su[i], sv[i]);
+                send[o..o + 4].copy_from_slice(&[a.re, a.im, b.re, b.im]);
+                if nf == 3 {
+                    send[o + 4] = sg[i].re;
+                    send[o + 5] = sg[i].im;
                 }
-            }
-            sc[r] = 4 * nr * modes.len();
+            });
+            sc[r] = 2 * nf * nr * nk;
         }
-        let rc: Vec<usize> = self.rows.iter().map(|rw| 4 * rw.len() * nm).collect();
+        let rc: Vec<usize> = self.rows.iter().map(|rw| 2 * nf * rw.len() * nm).collect();
         comm.all_to_all_f64_into(&sc_.send, &sc, &rc, &mut sc_.recv);
-        // Received in the order of rows j (all ranks' rows in turn), then wavenumber:
-        // (f̂u, f̂v) of (j, kl) at 4 (j nm + kl).
+        // Received from each rank r in turn, wavenumber-major within: field f of (j, kl) at
+        // `from[r] + 2 (nf (kl nr_r + j − row0_r) + f)`.
         let fin = std::mem::take(&mut sc_.recv);
+        let mut from = vec![0; ranks];
+        for r in 1..ranks {
+            from[r] = from[r - 1] + 2 * nf * nm * self.rows[r - 1].len();
+        }
+        let src: Vec<(usize, usize, usize)> = (0..ny)
+            .map(|j| {
+                let r = self
+                    .rows
+                    .iter()
+                    .position(|rw| rw.contains(&j))
+                    .expect("row owner");
+                (from[r], self.rows[r].len(), j - self.rows[r].start)
+            })
+            .collect();
         let at = |j: usize, kl: usize, f: usize| {
-            let o = 4 * (j * nm + kl) + 2 * f;
+            let (b, nrr, jl) = src[j];
+            let o = b + 2 * (nf * (kl * nrr + jl) + f);
             C::new(fin[o], fin[o + 1])
         };
         // Solve per wavenumber, writing (û, p̂, v̂) straight into the send buffer for the
@@ -343,15 +413,30 @@ impl FourierStokes {
             };
             match sys {
                 None => {
-                    let [fu_0, fv_0, u0, p0, v0] = &mut sc_.mean;
+                    let [fu_0, fv_0, g_0, u0, p0, v0] = &mut sc_.mean;
                     fu_0.clear();
                     fu_0.extend((0..ny).map(|j| at(j, kl, 0)));
                     fv_0.clear();
                     fv_0.extend((0..ny).map(|j| at(j, kl, 1)));
+                    g_0.clear();
+                    if nf == 3 {
+                        g_0.extend((0..ny).map(|j| at(j, kl, 2)));
+                    }
                     for v in [&mut *u0, &mut *p0, &mut *v0] {
                         v.resize(ny, zero);
                     }
-                    mean_mode(&self.mean_u, &mut sc_.column, fu_0, fv_0, u0, p0, v0);
+                    let g_0 = (nf == 3).then_some(&g_0[..]);
+                    mean_mode(
+                        &self.mean_u,
+                        self.shift,
+                        &mut sc_.column,
+                        fu_0,
+                        fv_0,
+                        g_0,
+                        u0,
+                        p0,
+                        v0,
+                    );
                     for j in 0..ny {
                         put(j, 0, u0[j]);
                         put(j, 1, p0[j]);
@@ -363,7 +448,12 @@ impl FourierStokes {
                     for j in 0..ny {
                         let fu_j = at(j, kl, 0);
                         b[iu(j)] = [fu_j.re, fu_j.im];
-                        b[ip(j)] = [0.0; 2];
+                        b[ip(j)] = if nf == 3 {
+                            let g_j = e * at(j, kl, 2);
+                            [g_j.re, g_j.im]
+                        } else {
+                            [0.0; 2]
+                        };
                         if j > 0 {
                             let fv_j = e * at(j, kl, 1);
                             b[iv(j)] = [fv_j.re, fv_j.im];
@@ -429,7 +519,7 @@ impl FourierStokes {
         comm.all_to_all_f64_into(&sc_.send, &sc, &rc, &mut sc_.recv);
         // Received in the order of rows j (all ranks' rows in turn), then column.
         let (nc, i0, recv) = (my_cols.len(), my_cols.start, &sc_.recv);
-        let gv = x.v.layout().ghost;
+        let (gx, gv) = (x.u.layout().ghost, x.v.layout().ghost);
         // Tiles as in `tiled`, with each column's slices taken once per tile.
         const T: usize = 32;
         for il0 in (0..nc).step_by(T) {
@@ -439,8 +529,8 @@ impl FourierStokes {
                     let (cu, cp, cv) = (x.u.column_mut(i), x.p.column_mut(i), x.v.column_mut(i));
                     for j in j0..(j0 + T).min(ny) {
                         let o = 3 * (j * nc + il);
-                        cu[g + j] = recv[o];
-                        cp[g + j] = recv[o + 1];
+                        cu[gx + j] = recv[o];
+                        cp[gx + j] = recv[o + 1];
                         cv[gv + j] = if j == 0 { 0.0 } else { recv[o + 2] };
                     }
                 }

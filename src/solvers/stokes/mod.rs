@@ -217,9 +217,22 @@ impl StokesSolver {
         fv: &Field,
         x: &mut StokesVec,
     ) -> StokesReport {
+        self.solve_with_source(comm, fu, fv, None, x)
+    }
+
+    /// The same with a mass source in the continuity rows, `−D u = g` (cells, grid units; the
+    /// walls admit only sources of zero total, so the mean of `g` is removed).
+    pub fn solve_with_source(
+        &mut self,
+        comm: &Comm,
+        fu: &Field,
+        fv: &Field,
+        g: Option<&Field>,
+        x: &mut StokesVec,
+    ) -> StokesReport {
         let krylov = match self.method {
             StokesMethod::Fourier => {
-                self.fourier.solve(comm, fu, fv, x);
+                self.fourier.solve_with_source(comm, fu, fv, g, x);
                 // One exact solve; its residual is rounding (not computed here, see tests).
                 KrylovReport {
                     iterations: 1,
@@ -232,6 +245,11 @@ impl StokesSolver {
                 let mut b = self.zeros();
                 b.u.raw_mut().copy_from_slice(fu.raw());
                 b.v.raw_mut().copy_from_slice(fv.raw());
+                if let Some(g) = g {
+                    b.p.raw_mut().copy_from_slice(g.raw());
+                    let gm = mac::mean(comm, &b.p);
+                    b.p.raw_mut().iter_mut().for_each(|v| *v -= gm);
+                }
                 zero_wall_rows(&mut b.v);
                 zero_wall_rows(&mut x.v);
                 let space = StokesSpace { comm };

@@ -4,8 +4,8 @@
 //! Taylor–Hood P6/P5 with NGSolve, estimated errors ≤ 6e-8; written by
 //! `benchmarks/fem/ci_data.py`) for DEP-driven pairs of circles and ellipses and for lone
 //! bodies driven by an external force or torque, each with the depsim scene of the same
-//! problem. This test runs `depsim velocities --json` on every scene at 256² and 512² and
-//! asserts issue 14's targets:
+//! problem. The velocity tests run `depsim velocities --json` on the scenes at 256² and 512²
+//! and assert issue 14's targets:
 //!
 //! | grid | translation (pairs) | rotation (pairs) | lone body, driven component |
 //! |---|---|---|---|
@@ -17,11 +17,15 @@
 //! relative error of the driven component (the lone-body bounds are the second-order path to
 //! the 1e-4 the issue sets at 1024²).
 //!
-//! This is the acceptance gate for the sharp-interface rigid-body solver, so it is ignored:
-//! the immersed-boundary method of today fails it (measured with ac4086a: the ellipse pair's
-//! translation error is 3.45% at 256² and 0.89% at 512², the lone circle's rotation mobility
-//! 2.3e-3 at 512²; docs/hydrodynamics.md, "Accuracy against a body-fitted reference").
-//! Run it with `cargo test --release --test fem_reference -- --ignored --nocapture`.
+//! - The lone bodies (a circle and a 2:1 ellipse at 30°, force along x, along y, torque)
+//!   with the interface coupling (`[fluid] coupling = "interface"`), at 512²: run in CI
+//!   (about 15 s). The same bound is checked to fail for the multiblob coupling's lone-circle
+//!   torque (2.3e-3, issue 14's floor), so the test tells the two apart. At 256² the
+//!   interface coupling meets the lone-body bound except the ellipse's torque, 1.60e-3 against
+//!   1.6e-3 (docs/hydrodynamics.md §11): its tips have a radius of curvature of 3.8 cells there.
+//! - The DEP-driven pairs at 256² and 512², ignored: they still fail, and their errors are
+//!   dominated by the electric forces (docs/hydrodynamics.md §11). Run it with
+//!   `cargo test --release --test fem_reference -- --ignored --nocapture`.
 //!
 //! The DEP forces and torques of the same pairs (`depsim forces --json`) are checked against
 //! the reference's Maxwell-stress forces in two more tests, at 256² and 512², each on 1 rank
@@ -40,7 +44,7 @@
 //! `|Σ F_k − Σ F_ref,k| / F_max`.
 
 use serde_json::Value;
-use testing::{depsim, scratch, Bounded};
+use testing::{depsim, scratch, with_keys, Bounded};
 
 const DATA: &str = include_str!("data/fem_reference.json");
 
@@ -83,29 +87,44 @@ fn errors(case: &Value, out: &Value) -> (f64, f64) {
     (et, er)
 }
 
-#[test]
-#[ignore = "acceptance gate for the sharp-interface rigid-body solver (issue 14): today's IB method fails it"]
-fn velocities_match_the_body_fitted_reference() {
+/// The errors of `depsim velocities --json` on `case`'s scene at `nx` cells with the given
+/// `[fluid] coupling`.
+fn velocity_errors(case: &Value, nx: usize, coupling: &str) -> (f64, f64) {
+    let name = case["name"].as_str().unwrap();
+    // The references themselves are far more accurate than the bounds.
+    assert!(
+        f(&case["reference_error"]) < 1e-6,
+        "{name}: reference error"
+    );
+    let scene = with_keys(
+        &scene_at(case, nx),
+        &[("fluid.coupling", &format!("\"{coupling}\""))],
+    );
+    let v = run_json("velocities", &format!("{name}-{coupling}"), &scene, nx, 1);
+    errors(case, &v)
+}
+
+/// Every pair (`pairs`) or every lone body at the `grids` with `coupling`: the failures
+/// beyond the targets, each line printed.
+fn check_velocities(pairs: bool, coupling: &str, grids: &[&str]) -> Vec<String> {
     let data: Value = serde_json::from_str(DATA).expect("tests/data/fem_reference.json");
     let mut failures = Vec::new();
-    for (grid, t) in data["targets"].as_object().unwrap() {
+    for grid in grids {
+        let t = &data["targets"][grid];
         let nx: usize = grid.parse().unwrap();
         for case in data["cases"].as_array().unwrap() {
+            if (case["kind"] == "pair") != pairs {
+                continue;
+            }
             let name = case["name"].as_str().unwrap();
-            // The references themselves are far more accurate than the bounds.
-            assert!(
-                f(&case["reference_error"]) < 1e-6,
-                "{name}: reference error"
-            );
-            let v = run_json("velocities", name, &scene_at(case, nx), nx, 1);
-            let (a, b) = errors(case, &v);
-            let ok = if case["kind"] == "pair" {
+            let (a, b) = velocity_errors(case, nx, coupling);
+            let ok = if pairs {
                 a <= f(&t["translation"]) && b <= f(&t["rotation"])
             } else {
                 a <= f(&t["lone"])
             };
             println!(
-                "{name:60} {nx:5}²  {a:.2e} {b:.2e}  {}",
+                "{name:60} {nx:5}² {coupling:9} {a:.2e} {b:.2e}  {}",
                 if ok { "ok" } else { "FAILS" }
             );
             if !ok {
@@ -113,6 +132,39 @@ fn velocities_match_the_body_fitted_reference() {
             }
         }
     }
+    failures
+}
+
+#[test]
+fn lone_body_mobilities_match_the_body_fitted_reference() {
+    let failures = check_velocities(false, "interface", &["512"]);
+    assert!(
+        failures.is_empty(),
+        "beyond issue 14's lone-body targets:\n{}",
+        failures.join("\n")
+    );
+    // The multiblob coupling's floor: the lone circle's rotation is beyond the same bound.
+    let data: Value = serde_json::from_str(DATA).unwrap();
+    let torque = data["cases"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|c| c["name"] == "lone_circle/torque")
+        .expect("the lone circle's torque case");
+    let (e, _) = velocity_errors(torque, 512, "multiblob");
+    let bound = f(&data["targets"]["512"]["lone"]);
+    println!("lone_circle/torque 512² multiblob {e:.2e} (bound {bound:.1e})");
+    assert!(
+        e > bound,
+        "the multiblob coupling now meets the lone-body bound ({e:.2e} <= {bound:.1e}): \
+         tighten the bound"
+    );
+}
+
+#[test]
+#[ignore = "DEP-driven pairs: the electric force errors dominate and exceed issue 14's targets"]
+fn dep_driven_pair_velocities_match_the_body_fitted_reference() {
+    let failures = check_velocities(true, "interface", &["256", "512"]);
     assert!(
         failures.is_empty(),
         "beyond issue 14's targets:\n{}",

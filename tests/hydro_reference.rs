@@ -1,7 +1,7 @@
 //! Rigid-body mobilities against body-fitted finite-element references that depsim did not
 //! compute: NGSolve, Taylor–Hood P6/P5 on a curved mesh refined once, periodic channel with
 //! no-slip walls, free net flux, 150 µm box (`benchmarks/fem/reference/{lone_circle,
-//! pair_2c,ellipse_pair}.json` on the `fem` branch, estimated mobility error ≤ 1.2e-8; the
+//! pair_2c,ellipse_pair}.json`, estimated mobility error ≤ 1.2e-8; the
 //! matrices are copied below to 13 digits). Errors per load (unit force or torque on one
 //! body), as issue 14 measures velocities: the largest velocity error over the bodies, and
 //! the largest angular velocity error times the largest semi-axis L, relative to the load's

@@ -13,7 +13,7 @@
 //! deliberate: the inside values then continue the fluid side by its Taylor polynomial
 //! about X, which a quadratic fits well; the exact continuation of a Stokes flow into the
 //! body has large higher derivatives (measured on the manufactured flow of
-//! `tests/hydro_iim_forward.rs`: 9e-4 against 3.6e-3 at 9 cells per radius).
+//! `tests/hydro_interface.rs`: 9e-4 against 3.6e-3 at 9 cells per radius).
 
 use super::jumps::{LocalFrame, NQ};
 use super::rows::{Component, MacRegions};

@@ -153,8 +153,7 @@ pub struct RigidSolution {
     pub converged: bool,
     /// Largest |fluid velocity − rigid velocity| at a marker over the largest rigid marker speed.
     /// Interface coupling: at a control point, the fitted velocity with the uniform normal
-    /// part that closes each body's discrete flux balance (a discretisation error, measured
-    /// 4e-5 of the speed at 8 cells per radius near a wall, 5e-7 at 32; docs/hydrodynamics.md).
+    /// part that closes each body's discrete flux balance (docs/hydrodynamics.md §11).
     pub rigidity_error: f64,
     /// Mean pressure gradient dp/dx holding the flux at zero (`NetFlux::Zero`), Pa/m.
     pub mean_pressure_gradient: f64,

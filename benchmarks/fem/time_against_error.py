@@ -1,8 +1,8 @@
 """Run time against velocity error, depsim and the body-fitted FEM peer side by side.
 
-    python3 benchmarks/iim/fem_timing.py [--fem-dir benchmarks/fem] [--depsim target/release/depsim]
+    python3 benchmarks/fem/time_against_error.py [--fem-dir benchmarks/fem] [--depsim target/release/depsim]
         [--cells 128,192,256,384,512,768,1024] [--orders 2,3,4,5] [--references pair_2c,ellipse_pair]
-        [--out docs/figures/iim_fem_timing] [--repeat 3]
+        [--out docs/figures/time_against_error] [--repeat 3]
 
 For each FEM reference (benchmarks/fem/reference/NAME.json, its DEP case), on this machine and
 in this one process:
@@ -110,7 +110,7 @@ def main():
     ap.add_argument("--orders", default="2,3,4,5")
     ap.add_argument("--references", default="pair_2c,ellipse_pair")
     ap.add_argument("--repeat", type=int, default=3)
-    ap.add_argument("--out", default=os.path.join(root, "docs", "figures", "iim_fem_timing"))
+    ap.add_argument("--out", default=os.path.join(root, "docs", "figures", "time_against_error"))
     a = ap.parse_args()
     os.environ["OMP_NUM_THREADS"] = "1"
     sys.path.insert(0, os.path.abspath(a.fem_dir))

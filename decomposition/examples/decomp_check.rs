@@ -4,7 +4,7 @@
 //! with the bits of deterministic reductions so that runs on different rank counts can be
 //! compared by the caller (`tests/mpi.rs`).
 
-use decomposition::{Environment, Field, Layout, Partition, PointSet, Side, Stagger};
+use decomposition::{Environment, Field, Layout, Partition, PointSet, SharedFile, Side, Stagger};
 use std::sync::Arc;
 
 /// A value that identifies its global point, so a ghost shows where it was copied from.
@@ -244,6 +244,109 @@ fn main() {
         if comm.broadcast_bytes(0, &mine) != text {
             failures.push(format!("broadcast of {} bytes", text.len()));
         }
+    }
+
+    // Agreement with a reason: the lowest failing rank's message reaches every rank.
+    let last = comm.size() - 1;
+    let local = if comm.rank() == last {
+        Err("disk full".to_string())
+    } else {
+        Ok(comm.rank())
+    };
+    let want = if comm.rank() == last {
+        Err("disk full".to_string())
+    } else {
+        Err(format!("rank {last}: disk full"))
+    };
+    if comm.agree_reason(local) != want {
+        failures.push("agree_reason did not pass the failing rank's message".into());
+    }
+    if comm.agree_reason(Ok::<usize, String>(comm.rank())) != Ok(comm.rank()) {
+        failures.push("agree_reason failed where no rank did".into());
+    }
+    // Wrapping sums: exact modulo 2^64, whatever the order.
+    let r = comm.rank() as u64;
+    let sums = comm.wrapping_sums(&[u64::MAX - r, r + 1]);
+    let p = comm.size() as u64;
+    let want = [
+        (0..p).fold(0u64, |s, q| s.wrapping_add(u64::MAX - q)),
+        p * (p + 1) / 2,
+    ];
+    if sums != want {
+        failures.push(format!("wrapping sums {sums:?}, want {want:?}"));
+    }
+    // Owned values set from a slab's own values read back the same.
+    let layout = Arc::new(Layout::new(&part, comm.rank(), ny, Stagger::FaceX, g, false).unwrap());
+    let mut f = Field::zeros(layout.clone());
+    for i in f.owned_x() {
+        for j in 0..ny as isize {
+            f[(i as isize, j)] = tag(i, j);
+        }
+    }
+    let mut back = Field::zeros(layout.clone());
+    back.set_owned_values(&f.owned_values());
+    if back.owned_values() != f.owned_values() {
+        failures.push("set_owned_values did not restore the owned values".into());
+    }
+    // A shared file: every rank writes its slab of a global array in one collective call,
+    // rank 0 a trailer; every rank reads back any range; reads past the end fail.
+    let stamp = comm.broadcast_bytes(0, std::process::id().to_string().as_bytes());
+    let name = format!("decomp-check-{}.bin", String::from_utf8_lossy(&stamp));
+    let path = std::env::temp_dir().join(name);
+    let global: Vec<u8> = (0..layout.nx * ny)
+        .flat_map(|k| (k as u64).to_le_bytes())
+        .collect();
+    let x0 = layout.owned_x().start;
+    let mine = &global[8 * x0 * ny..8 * layout.owned_x().end * ny];
+    let trailer = b"trailer";
+    let size = (global.len() + trailer.len()) as u64;
+    match SharedFile::create(comm, &path) {
+        Ok(file) => {
+            let mut r = file.write_at_all(8 * (x0 * ny) as u64, mine);
+            if comm.is_root() {
+                r = r.and(file.write_at(global.len() as u64, trailer));
+            }
+            let r = r
+                .and(file.set_size(size))
+                .and(file.sync())
+                .and(file.close());
+            if let Err(e) = r {
+                failures.push(format!("writing a shared file: {e}"));
+            }
+        }
+        Err(e) => failures.push(format!("creating a shared file: {e}")),
+    }
+    comm.barrier();
+    match SharedFile::open(comm, &path) {
+        Ok(file) => {
+            let mut all = vec![0u8; size as usize];
+            let whole = file.read_at(0, &mut all);
+            if whole.is_err()
+                || all[..global.len()] != global[..]
+                || &all[global.len()..] != trailer
+            {
+                failures.push(format!("a shared file read back wrong: {whole:?}"));
+            }
+            if file.size().ok() != Some(size) {
+                failures.push(format!("shared file size {:?}, want {size}", file.size()));
+            }
+            let mut past = vec![0u8; 16];
+            if file.read_at(size - 8, &mut past).is_ok() {
+                failures.push("a read past the end of a shared file succeeded".into());
+            }
+            if let Err(e) = file.close() {
+                failures.push(format!("closing a shared file: {e}"));
+            }
+        }
+        Err(e) => failures.push(format!("opening a shared file: {e}")),
+    }
+    comm.barrier();
+    if comm.is_root() {
+        let _ = std::fs::remove_file(&path);
+    }
+    let missing = SharedFile::open(comm, &path.with_extension("missing")).map(|f| f.close());
+    if missing.is_ok() {
+        failures.push("opening a missing shared file succeeded".into());
     }
 
     // Communication timers: every timed call counts, time only grows, reset zeroes.

@@ -232,6 +232,52 @@ impl Comm {
         }
     }
 
+    /// [`Comm::agree`] with the reason: where no rank failed, `local`; otherwise `Err` on
+    /// every rank, with this rank's own message where it failed and `"rank r: …"`, the
+    /// message of the lowest failing rank r, where it did not. So rank 0 can report a fault
+    /// that only another rank saw (a corrupt slab of a file, say).
+    pub fn agree_reason<T>(&self, local: Result<T, String>) -> Result<T, String> {
+        let mine = if local.is_err() {
+            self.rank as u64
+        } else {
+            u64::MAX
+        };
+        let mut first = 0u64;
+        self.timed(CommKind::Collective, 8, || {
+            self.world
+                .all_reduce_into(&mine, &mut first, SystemOperation::min())
+        });
+        if first == u64::MAX {
+            return local;
+        }
+        let text = match &local {
+            Err(e) if first == self.rank as u64 => e.as_bytes().to_vec(),
+            _ => Vec::new(),
+        };
+        let text = self.broadcast_bytes(first as usize, &text);
+        match local {
+            Err(e) => Err(e),
+            Ok(_) => Err(format!("rank {first}: {}", String::from_utf8_lossy(&text))),
+        }
+    }
+
+    /// Element-wise sums modulo 2⁶⁴ of every rank's `local` (all of the same length), on
+    /// every rank: exact and independent of the order, so of the rank count (unsigned
+    /// integer addition wraps in MPI's C arithmetic). For checksums that compose over index
+    /// ranges.
+    pub fn wrapping_sums(&self, local: &[u64]) -> Vec<u64> {
+        let mut out = vec![0u64; local.len()];
+        if self.size == 1 || local.is_empty() {
+            out.copy_from_slice(local);
+            return out;
+        }
+        self.timed(CommKind::Collective, 8 * local.len(), || {
+            self.world
+                .all_reduce_into(local, &mut out[..], SystemOperation::sum())
+        });
+        out
+    }
+
     /// Concatenation of every rank's `local` in rank order, on every rank.
     pub fn all_gather_f64(&self, local: &[f64]) -> Vec<f64> {
         self.all_gather(local)

@@ -119,6 +119,21 @@ impl Field {
         out
     }
 
+    /// Sets the owned points from this rank's values, x-major (as [`Field::owned_values`]).
+    pub fn set_owned_values(&mut self, local: &[f64]) {
+        let (ny, g) = (self.layout.ny, self.layout.ghost);
+        assert_eq!(
+            local.len(),
+            self.layout.local_nx() * ny,
+            "owned values have the wrong length"
+        );
+        let x0 = self.owned_x().start;
+        for i in self.owned_x() {
+            let k = i - x0;
+            self.column_mut(i as isize)[g..g + ny].copy_from_slice(&local[k * ny..(k + 1) * ny]);
+        }
+    }
+
     /// The whole field's owned values, x-major (`i * ny + j`), on every rank.
     pub fn gather_global(&self, comm: &Comm) -> Vec<f64> {
         comm.all_gather_f64(&self.owned_values())

@@ -15,12 +15,14 @@
 //! A side of a slab is [`Side::Physical`], [`Side::Periodic`] or [`Side::Neighbour`]; numerics
 //! call one [`Field::fill_halo`] / [`Field::accumulate_halo`] and never ask how many ranks
 //! there are. Reductions ([`Comm::ordered_sum`]) add partial sums in a fixed global order, so
-//! their result is bitwise the same for any rank count.
+//! their result is bitwise the same for any rank count. [`SharedFile`] is the one door to
+//! MPI-IO: every rank writes and reads its own byte ranges of one shared file.
 
 mod comm;
 mod error;
 mod exact;
 mod field;
+mod file;
 mod halo;
 mod layout;
 mod partition;
@@ -30,6 +32,7 @@ pub use comm::{Comm, CommTimes, Environment};
 pub use error::DecompositionError;
 pub use exact::ExactSum;
 pub use field::Field;
+pub use file::{FileError, SharedFile};
 pub use layout::{Layout, Side, Stagger};
 pub use partition::Partition;
 pub use points::PointSet;

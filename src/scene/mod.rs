@@ -10,6 +10,7 @@
 //! when there are none. The key reference is `docs/scene.md`.
 
 mod checker;
+pub mod compare;
 mod error;
 mod particles;
 pub mod raw;

@@ -112,7 +112,7 @@ fn main() {
             1 => loads[j / 3].0[1] = unit,
             _ => loads[j / 3].1 = unit,
         }
-        solver.set_warm_start(Vec::new());
+        solver.set_warm_start(&[], &[]);
         let sol = solver.solve(comm, &particles, &loads).expect("solve");
         its += sol.iterations;
         secs += sol.wall_time;

@@ -12,7 +12,7 @@
 //! file open, and every later open of that file name on the machine hung; the second test
 //! plants such a semaphore and checks that a run goes through it.
 
-use depsim::io::checkpoint::{fingerprint, Checkpoint};
+use depsim::io::checkpoint;
 use std::ffi::CString;
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
@@ -232,14 +232,15 @@ fn cut_short(out: &Path, t: SystemTime) -> Vec<String> {
 
 /// Steps of the checkpoints in `out`, each read back whole (for this scene).
 fn checkpoints(out: &Path) -> Vec<u64> {
-    let scene = fingerprint(&scene());
+    let scene = scene();
     let mut steps: Vec<u64> = names(out)
         .iter()
         .filter(|n| n.starts_with("checkpoint_") && n.ends_with(".bin"))
         .map(|n| {
-            let ck = Checkpoint::read(&out.join(n), &scene)
+            let header = checkpoint::verify_file(&out.join(n))
                 .unwrap_or_else(|e| panic!("a kill spoilt a checkpoint: {e}"));
-            ck.header.step
+            assert_eq!(header.scene, scene);
+            header.step
         })
         .collect();
     steps.sort_unstable();

@@ -12,7 +12,7 @@
 
 use testing::Bounded;
 
-use depsim::io::checkpoint::{fingerprint, Checkpoint};
+use depsim::io::checkpoint;
 use std::path::Path;
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
@@ -135,9 +135,10 @@ fn signal_rank(dir: &Path, victim: usize, signal: &str, extra: &[&str]) -> (Dura
 
 /// The newest checkpoint of `dir` restarts (2 ranks) to the `reference` trajectories.
 fn restarts_to(dir: &Path, reference: &str, what: &str) {
-    let newest = Checkpoint::newest(&dir.join("out")).expect("a checkpoint before the fault");
-    let ck = Checkpoint::read(&newest, &fingerprint(&scene())).expect("newest checkpoint whole");
-    assert!(ck.header.time > 0.0 && ck.header.time < 0.5);
+    let all = checkpoint::list(&dir.join("out")).unwrap();
+    let newest = all.first().expect("a checkpoint before the fault");
+    let header = checkpoint::verify_file(newest).expect("newest checkpoint whole");
+    assert!(header.time > 0.0 && header.time < 0.5 && header.scene == scene());
     let o = testing::output_within(
         start(dir, &["run", "scene.toml", "--restart", "out"]),
         "the restart",

@@ -1,80 +1,145 @@
-//! `depsim run --restart` on a bad checkpoint: a truncated file, or one written for another
-//! scene, is refused with a message naming the problem, and nothing in the run directory is
-//! changed.
+//! `depsim run --restart DIR`: what a restart may change and what it refuses.
+//!
+//! - Without a scene, the run continues with the scene its checkpoint holds (also written as
+//!   `DIR/scene.toml`).
+//! - `[time] end` may grow: the continued run equals a run started with the later end, byte
+//!   for byte (the earlier end is an output time, where both runs' steps land).
+//! - `[output]` may change: the outputs after the checkpoint follow the new schedule.
+//! - A key that changes the physics or the discretisation is refused with exit code 2, the key
+//!   named, and nothing in the run directory is changed; so is a run already at its end.
 
-use testing::Bounded;
-
-use std::collections::BTreeMap;
-use std::path::{Path, PathBuf};
-
-/// The test scene (tests/inputs/two_circles.toml).
-fn scene() -> String {
-    testing::TWO_CIRCLES.to_string()
-}
+use std::path::Path;
+use testing::{copy_dir, dir_contents as contents};
 
 fn depsim(dir: &Path, args: &[&str]) -> (Option<i32>, String) {
-    let out = testing::depsim(1, dir, args).bounded_output().unwrap();
-    (
-        out.status.code(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
+    testing::depsim_stderr(1, dir, args)
 }
 
-/// Every file of the run directory with its bytes.
-fn contents(dir: &Path) -> BTreeMap<PathBuf, Vec<u8>> {
-    std::fs::read_dir(dir)
-        .unwrap()
-        .map(|e| {
-            let p = e.unwrap().path();
-            let b = std::fs::read(&p).unwrap();
-            (p, b)
-        })
-        .collect()
-}
-
-/// `depsim run SCENE --restart out` fails (exit 1) with `needle` in its message and leaves
-/// every file of `out` as it was.
-fn refused(dir: &Path, scene: &str, needle: &str) {
+/// `depsim run SCENE --restart out` fails with exit code 2, `needles` in its message, and
+/// leaves every file of `out` as it was.
+fn refused(dir: &Path, scene: &str, needles: &[&str]) {
     let out = dir.join("out");
     let before = contents(&out);
     let (code, err) = depsim(dir, &["run", scene, "--restart", "out"]);
-    assert_eq!(code, Some(1), "{err}");
-    assert!(err.contains(needle), "{err}");
+    assert_eq!(code, Some(2), "{err}");
+    for n in needles {
+        assert!(err.contains(n), "{n:?} not in: {err}");
+    }
     assert!(
         contents(&out) == before,
         "a refused restart changed the run directory"
     );
 }
 
+fn quiet(keys: &[(&str, &str)]) -> String {
+    let mut k = vec![("output.fields", "false"), ("output.png", "false")];
+    k.extend_from_slice(keys);
+    testing::two_circles(&k)
+}
+
+fn rows(dir: &Path) -> String {
+    std::fs::read_to_string(dir.join("out/trajectories.csv")).unwrap()
+}
+
 #[test]
-fn bad_checkpoints_are_refused_and_nothing_is_touched() {
-    let dir = testing::scratch("restart-errors", &scene());
+fn changes_to_physics_are_refused_and_nothing_is_touched() {
+    let dir = testing::scratch("restart-refused", &quiet(&[("time.end", "0.15")]));
     let (code, err) = depsim(&dir, &["run", "scene.toml"]);
     assert_eq!(code, Some(0), "{err}");
-    let out = dir.join("out");
-    let mut cks: Vec<PathBuf> = contents(&out)
-        .into_keys()
-        .filter(|p| {
-            p.file_name()
-                .unwrap()
-                .to_str()
-                .unwrap()
-                .starts_with("checkpoint_")
-        })
-        .collect();
-    cks.sort();
-    let newest = cks.last().expect("a checkpoint").clone();
+    for (keys, named) in [
+        (vec![("time.max_step", "0.025")], "time.max_step: 0.05 in the checkpoint's scene, 0.025 in this one"),
+        (vec![("domain.cells", "[128, 128]")], "domain.cells: [96, 96] in the checkpoint's scene, [128, 128] in this one"),
+        (vec![("solver.fluid_tolerance", "1e-6")], "solver.fluid_tolerance: absent (the default) in the checkpoint's scene, 1e-6 in this one"),
+        (vec![("fluid.conductivity", "2e-4")], "fluid.conductivity"),
+    ] {
+        std::fs::write(dir.join("other.toml"), quiet(&[("time.end", "0.15")].into_iter().chain(keys).collect::<Vec<_>>())).unwrap();
+        refused(&dir, "other.toml", &[named, "a restart may change only [time] end and the [output] section"]);
+    }
+    // Complete: its newest checkpoint is at its end.
+    refused(
+        &dir,
+        "scene.toml",
+        &["time.end: the run is already complete", "extend [time] end"],
+    );
+    let (code, err) = depsim(&dir, &["run", "--restart", "out"]);
+    assert_eq!(code, Some(2), "{err}");
+    std::fs::remove_dir_all(dir).unwrap();
+}
 
-    // Another scene (the end time changed): refused, nothing written.
+#[test]
+fn a_restart_without_a_scene_runs_the_checkpoint_s_scene_and_may_extend_the_end() {
+    // The run to 0.2 s, uninterrupted.
+    let long = testing::scratch("restart-long", &quiet(&[("time.end", "0.2")]));
+    let (code, err) = depsim(&long, &["run", "scene.toml"]);
+    assert_eq!(code, Some(0), "{err}");
+    // The same scene to 0.1 s, then continued to 0.2 s.
+    let short = testing::scratch("restart-short", &quiet(&[("time.end", "0.1")]));
+    let (code, err) = depsim(&short, &["run", "scene.toml"]);
+    assert_eq!(code, Some(0), "{err}");
+    assert_eq!(
+        std::fs::read_to_string(short.join("out/scene.toml")).unwrap(),
+        quiet(&[("time.end", "0.1")]),
+        "the scene is written next to the outputs"
+    );
+    std::fs::write(short.join("longer.toml"), quiet(&[("time.end", "0.2")])).unwrap();
+    let (code, err) = depsim(&short, &["run", "longer.toml", "--restart", "out"]);
+    assert_eq!(code, Some(0), "{err}");
+    assert_eq!(rows(&short), rows(&long), "continued to a later end");
+    assert_eq!(
+        std::fs::read_to_string(short.join("out/scene.toml")).unwrap(),
+        quiet(&[("time.end", "0.2")]),
+        "the scene of the continued run"
+    );
+
+    // Killed after its 0.1 s checkpoint: `--restart out` alone continues with the stored
+    // scene to the end, as the uninterrupted run.
+    let cut = testing::scratch("restart-noscene", "not a scene: the run must not read it");
+    copy_dir(&long.join("out"), &cut.join("out"));
+    let cks = depsim::io::checkpoint::list(&cut.join("out")).unwrap();
+    std::fs::remove_file(&cks[0]).unwrap();
+    std::fs::remove_file(&cks[1]).unwrap();
+    let (code, err) = depsim(&cut, &["run", "--restart", "out"]);
+    assert_eq!(code, Some(0), "{err}");
+    assert!(
+        err.contains("scene: the scene stored in out/checkpoint_"),
+        "{err}"
+    );
+    assert_eq!(rows(&cut), rows(&long));
+
+    // Another output schedule from the 0.1 s checkpoint: rows at 0, 0.05, 0.1 as before,
+    // then every 0.025 s.
+    let again = testing::scratch("restart-every", "");
+    copy_dir(&cut.join("out"), &again.join("out"));
+    let cks = depsim::io::checkpoint::list(&again.join("out")).unwrap();
+    std::fs::remove_file(&cks[0]).unwrap();
+    std::fs::remove_file(&cks[1]).unwrap();
     std::fs::write(
-        dir.join("other.toml"),
-        testing::two_circles(&[("time.end", "0.2")]),
+        again.join("scene.toml"),
+        quiet(&[
+            ("time.end", "0.2"),
+            ("output.every", "0.025"),
+            ("output.checkpoint_every", "0.1"),
+        ]),
     )
     .unwrap();
-    refused(&dir, "other.toml", "written for a different scene");
-
-    // The newest checkpoint cut short (as by a full disk): refused, nothing written.
-    let bytes = std::fs::read(&newest).unwrap();
-    std::fs::write(&newest, &bytes[..bytes.len() / 2]).unwrap();
-    refused(&dir, "scene.toml", "truncated");
+    let (code, err) = depsim(&again, &["run", "scene.toml", "--restart", "out"]);
+    assert_eq!(code, Some(0), "{err}");
+    let times: Vec<f64> = rows(&again)
+        .lines()
+        .skip(1)
+        .step_by(2)
+        .map(|l| l.split(',').next().unwrap().parse().unwrap())
+        .collect();
+    // Output times are k · every on each schedule (6 · 0.025 = 0.15000000000000002).
+    let expected: Vec<f64> = (0..3)
+        .map(|k| k as f64 * 0.05)
+        .chain((5..9).map(|k| k as f64 * 0.025))
+        .collect();
+    assert_eq!(times, expected);
+    let (a, b) = (rows(&long), rows(&again));
+    let head = |s: &str| s.lines().take(7).map(str::to_string).collect::<Vec<_>>();
+    assert_eq!(head(&b), head(&a), "rows up to the checkpoint kept");
+    for d in [long, short, cut, again] {
+        std::fs::remove_dir_all(d).unwrap();
+    }
 }

@@ -10,7 +10,7 @@ use depsim::dynamics::stepper::{Scheme, StepControl, Stepper};
 use depsim::dynamics::time_loop::{march, RunConfig, RunSummary};
 use depsim::dynamics::SolverError;
 use depsim::geometry::Vec2;
-use depsim::io::checkpoint::Checkpoint;
+use depsim::io::checkpoint::{self, Checkpoint, CheckpointFile};
 use depsim::physics::multipole::{Cylinder, MultipoleSolution};
 use depsim::physics::repulsion::Repulsion;
 use depsim::physics::{Particle, EPSILON_0};
@@ -165,13 +165,14 @@ fn restart_from_a_checkpoint_repeats_the_run_byte_for_byte(comm: &Comm, scheme: 
     simulate(comm, pair(1e-5, 1e-5), &cut, 1.2, None, scheme);
     // A run killed at t = 1.2 before its final checkpoint: it left the one at t = 1.0 and
     // trajectory rows past it. Resume from the newest checkpoint to the full end time.
-    std::fs::remove_file(Checkpoint::newest(&cut).unwrap()).unwrap();
-    let ck_path = Checkpoint::newest(&cut).unwrap();
-    let ck = Checkpoint::read(
-        &ck_path,
-        &depsim::io::checkpoint::fingerprint("multipole pair"),
-    )
-    .unwrap();
+    let newest = checkpoint::list(&cut).unwrap();
+    std::fs::remove_file(&newest[0]).unwrap();
+    // The stand-in solvers keep no grid state: any split of the columns reads it.
+    let cells = decomposition::Partition::new(comm.size(), comm.size(), 1).unwrap();
+    let ck = CheckpointFile::open(comm, &newest[1])
+        .and_then(|f| f.load(comm, &cells))
+        .unwrap();
+    assert_eq!(ck.header.scene, "multipole pair");
     assert_eq!(ck.header.time, 1.0);
     let resumed = simulate(comm, pair(1e-5, 1e-5), &cut, 2.0, Some(&ck), scheme);
     // The summary of the resumed run covers the whole run, rebuilt from the trajectory rows.

@@ -343,10 +343,14 @@ fn warm_state_round_trip(comm: &Comm) {
     b[1].body.pose.center[0] += 0.3e-6;
     let mut s1 = ElectricSolver::new(&slab, comm, &el, &fl, ElectricOptions::default()).unwrap();
     s1.solve(comm, &fl, &el, &a).unwrap();
-    let (c, q, u) = s1.warm_state(comm).unwrap();
+    let (c, q, u) = s1.warm_state().unwrap();
+    let (c, q) = (c.to_vec(), q.to_vec());
+    // Only the owned points travel (a checkpoint holds no ghosts).
+    let mut u_owned = decomposition::Field::zeros(u.layout().clone());
+    u_owned.set_owned_values(&u.owned_values());
     let next = s1.solve(comm, &fl, &el, &b).unwrap();
     let mut s2 = ElectricSolver::new(&slab, comm, &el, &fl, ElectricOptions::default()).unwrap();
-    s2.restore_warm_state(comm, c, q, &u).unwrap();
+    s2.restore_warm_state(comm, c, q, u_owned).unwrap();
     let again = s2.solve(comm, &fl, &el, &b).unwrap();
     for (x, y) in next.forces.iter().zip(&again.forces) {
         assert_eq!(x.force, y.force);

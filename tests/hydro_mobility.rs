@@ -73,10 +73,12 @@ fn two_particle_mobility_is_symmetric_positive_definite_and_rigid() {
     );
     assert!(warm.iterations < cold.iterations);
     // A saved warm start restored into a fresh solver reproduces the warm solve bitwise.
-    let saved = solver.warm_start().to_vec();
+    let (markers, bodies) = solver.warm_start();
+    let (markers, bodies) = (markers.to_vec(), bodies.to_vec());
+    assert_eq!(bodies.len(), 3 * particles.len());
     let again = solver.solve(comm, &particles, &loads).unwrap();
     let mut fresh = HydroSolver::new(&slab, &fluid, opts).unwrap();
-    fresh.set_warm_start(saved);
+    fresh.set_warm_start(&markers, &bodies);
     let restored = fresh.solve(comm, &particles, &loads).unwrap();
     assert_eq!(again.velocities, restored.velocities);
     assert_eq!(again.angular_velocities, restored.angular_velocities);

@@ -234,11 +234,28 @@ fn dispatch(command: &Command, env: &Environment, log: &Log) -> Result<(), Failu
                     ));
                 }
             }
-            let scene = load_scene(scene.as_deref(), env, &limits)?;
+            // A restart without a scene runs the scene its checkpoint holds.
+            let (scene, restart) = match restart {
+                Some(dir) => {
+                    let given = match scene {
+                        Some(path) => Some(load_scene(Some(path), env, &limits)?),
+                        None => None,
+                    };
+                    let (scene, chosen) = crate::app::commands::restart::select(
+                        dir,
+                        given,
+                        env.comm(),
+                        &limits,
+                        log,
+                    )?;
+                    (scene, Some(chosen))
+                }
+                None => (load_scene(scene.as_deref(), env, &limits)?, None),
+            };
             let estimate = memory_gate(&scene, Costed::Run, env, *max_memory)?;
             log.info(format_args!("memory: {estimate}"));
             let log = log.verbose(*verbose);
-            run_command(&scene, restart.as_deref(), watchdog, env, &log)
+            run_command(&scene, restart, watchdog, env, &log)
         }
         Command::Check { scene, ranks } => {
             let limits = match ranks {
@@ -414,7 +431,7 @@ pub fn check(scene: &Scene, limits: &Limits, env: &Environment) -> Result<(), Fa
 /// `depsim run`: time stepping with outputs.
 pub fn run_command(
     scene: &Scene,
-    restart: Option<&Path>,
+    restart: Option<crate::app::commands::restart::Restart>,
     watchdog: Option<std::time::Duration>,
     env: &Environment,
     log: &Log,

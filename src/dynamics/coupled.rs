@@ -13,20 +13,23 @@
 use super::error::{ModelError, SolverError};
 use super::stepper::{BodyState, Evaluation, RateModel};
 use crate::geometry::Vec2;
+use crate::io::checkpoint::{SaveSet, Saved, Scope};
 use crate::physics::repulsion::Repulsion;
 use crate::physics::Particle;
 
-/// A named global array of solver state that a checkpoint must keep (warm starts).
-pub type SavedArray = (String, Vec<f64>);
+/// A named array of solver state that a checkpoint must keep (warm starts): this rank's
+/// part of it (checkpoints are written and read by slab).
+pub type SavedArray<'a> = (String, Saved<'a>);
 
 /// DEP force and torque on every particle.
 pub trait ForceSolver {
     fn forces(&mut self, particles: &[Particle]) -> Result<Vec<(Vec2, f64)>, SolverError>;
-    /// State that changes the next solve's bits (warm starts), as global arrays.
-    fn save(&self) -> Vec<SavedArray> {
+    /// State that changes the next solve's bits (warm starts), this rank's part.
+    fn save(&self) -> Vec<SavedArray<'_>> {
         Vec::new()
     }
-    fn restore(&mut self, _arrays: &[SavedArray]) -> Result<(), SolverError> {
+    /// Restores what [`ForceSolver::save`] saved (its names, this rank's part). Collective.
+    fn restore(&mut self, _saved: &Scope) -> Result<(), SolverError> {
         Ok(())
     }
 }
@@ -46,10 +49,10 @@ pub trait MobilitySolver {
     fn step_limit(&self) -> f64 {
         f64::INFINITY
     }
-    fn save(&self) -> Vec<SavedArray> {
+    fn save(&self) -> Vec<SavedArray<'_>> {
         Vec::new()
     }
-    fn restore(&mut self, _arrays: &[SavedArray]) -> Result<(), SolverError> {
+    fn restore(&mut self, _saved: &Scope) -> Result<(), SolverError> {
         Ok(())
     }
 }
@@ -107,34 +110,17 @@ impl<F: ForceSolver, M: MobilitySolver> CoupledModel<F, M> {
         }
     }
 
-    /// Both solvers' warm-start state as named global arrays (collective).
-    pub fn save(&self) -> Vec<SavedArray> {
-        let prefixed = |prefix: &str, arrays: Vec<SavedArray>| {
-            arrays
-                .into_iter()
-                .map(move |(n, a)| (format!("{prefix}{n}"), a))
-                .collect::<Vec<_>>()
-        };
-        let mut out = prefixed(FORCE, self.forces.save());
-        out.extend(prefixed(MOBILITY, self.mobility.save()));
-        out
+    /// Both solvers' warm-start state, named `force.…` and `mobility.…`, this rank's part.
+    pub fn save<'a>(&'a self, set: &mut SaveSet<'a>) {
+        set.extend_prefixed(FORCE, self.forces.save());
+        set.extend_prefixed(MOBILITY, self.mobility.save());
     }
 
     /// Restores a checkpoint: the particles at `states`, each solver from its arrays of
-    /// `saved` (as [`CoupledModel::save`] named them).
-    pub fn restore(
-        &mut self,
-        states: &[BodyState],
-        saved: &[SavedArray],
-    ) -> Result<(), SolverError> {
-        let own = |prefix: &str| -> Vec<SavedArray> {
-            saved
-                .iter()
-                .filter_map(|(n, a)| n.strip_prefix(prefix).map(|n| (n.to_string(), a.clone())))
-                .collect()
-        };
-        self.forces.restore(&own(FORCE))?;
-        self.mobility.restore(&own(MOBILITY))?;
+    /// `saved` (as [`CoupledModel::save`] named them). Collective.
+    pub fn restore(&mut self, states: &[BodyState], saved: &Scope) -> Result<(), SolverError> {
+        self.forces.restore(&saved.scope(FORCE))?;
+        self.mobility.restore(&saved.scope(MOBILITY))?;
         self.place(states);
         Ok(())
     }

@@ -7,6 +7,7 @@ use super::coupled::{ForceSolver, SavedArray};
 use super::error::SolverError;
 use crate::geometry::Vec2;
 use crate::grid::SlabGrid;
+use crate::io::checkpoint::{PointValues, Saved, Scope};
 use crate::physics::electrostatics::{
     ElectricError, ElectricOptions, ElectricSolution, ElectricSolver,
 };
@@ -92,31 +93,56 @@ impl ForceSolver for ElectricForces<'_> {
             .collect())
     }
 
-    fn save(&self) -> Vec<SavedArray> {
-        match self.solver.warm_state(self.comm) {
+    /// `counts` (control points per particle, in the header), `q` (the jump at each control
+    /// point, by global index) and `phi` (the particle-induced potential, by slab).
+    fn save(&self) -> Vec<SavedArray<'_>> {
+        match self.solver.warm_state() {
             Some((counts, q, phi)) => vec![
-                ("counts".into(), counts.iter().map(|&c| c as f64).collect()),
-                ("q".into(), q),
-                ("phi".into(), phi),
+                (
+                    "counts".into(),
+                    Saved::Replicated(counts.iter().map(|&c| c as f64).collect()),
+                ),
+                (
+                    "q".into(),
+                    Saved::Points(PointValues::replicated(self.comm, q, 1)),
+                ),
+                ("phi".into(), Saved::Grid(phi)),
             ],
             None => Vec::new(),
         }
     }
 
-    fn restore(&mut self, arrays: &[SavedArray]) -> Result<(), SolverError> {
-        let get = |n: &str| arrays.iter().find(|(k, _)| k == n).map(|(_, a)| a.clone());
-        match (get("counts"), get("q"), get("phi")) {
-            (Some(c), Some(q), Some(phi)) => self
-                .solver
-                .restore_warm_state(self.comm, c.iter().map(|&v| v as usize).collect(), q, &phi)
-                .map_err(SolverError::from),
+    fn restore(&mut self, saved: &Scope) -> Result<(), SolverError> {
+        let incomplete =
+            || SolverError::WarmState("checkpoint holds an incomplete electric warm state".into());
+        match (
+            saved.replicated("counts"),
+            saved.points("q"),
+            saved.grid("phi"),
+        ) {
+            (Some(c), Some((1, q)), Some(phi)) => {
+                if !c.iter().all(|&v| v >= 0.0 && v.fract() == 0.0 && v < 1e15) {
+                    return Err(SolverError::WarmState(
+                        "checkpoint's electric control-point counts are not whole numbers".into(),
+                    ));
+                }
+                let field = phi
+                    .to_field("force.phi", self.solver.layout.clone())
+                    .map_err(SolverError::WarmState)?;
+                self.solver
+                    .restore_warm_state(
+                        self.comm,
+                        c.iter().map(|&v| v as usize).collect(),
+                        q.to_vec(),
+                        field,
+                    )
+                    .map_err(SolverError::from)
+            }
             (None, None, None) => {
                 self.solver.reset();
                 Ok(())
             }
-            _ => Err(SolverError::WarmState(
-                "checkpoint holds an incomplete electric warm state".into(),
-            )),
+            _ => Err(incomplete()),
         }
     }
 }

@@ -15,6 +15,7 @@ use super::electric_forces::SolveCost;
 use super::error::SolverError;
 use crate::geometry::Vec2;
 use crate::grid::SlabGrid;
+use crate::io::checkpoint::{PointValues, Saved, Scope};
 use crate::physics::hydrodynamics::inertial::InertialFlow;
 use crate::physics::hydrodynamics::{HydroError, HydroOptions, HydroSolver, RigidSolution};
 use crate::physics::{FluidModel, FluidParams, Particle};
@@ -185,37 +186,81 @@ impl MobilitySolver for FluidMobility<'_> {
             .map_or(f64::INFINITY, |flow| flow.stable_step(self.comm, self.cfl))
     }
 
-    fn save(&self) -> Vec<SavedArray> {
-        let mut out = vec![("warm".into(), self.solver.warm_start().to_vec())];
+    /// `lambda` (the marker forces of the warm start, 2 per marker, by global marker index),
+    /// `rigid` (its 3 rigid-body values per body, in the header) and, in Navier–Stokes mode,
+    /// `flow.times` and the BDF2 history `flow.u`, `flow.v` (`flow.previous_u`,
+    /// `flow.previous_v`), by slab.
+    fn save(&self) -> Vec<SavedArray<'_>> {
+        let (markers, bodies) = self.solver.warm_start();
+        let mut out: Vec<SavedArray> = Vec::new();
+        if !bodies.is_empty() {
+            out.push((
+                "lambda".into(),
+                Saved::Points(PointValues::replicated(self.comm, markers, 2)),
+            ));
+            out.push(("rigid".into(), Saved::Replicated(bodies.to_vec())));
+        }
         if let Some(flow) = &self.inertia {
-            out.extend(
-                flow.save(self.comm)
-                    .into_iter()
-                    .map(|(n, a)| (format!("flow.{n}"), a)),
-            );
+            let history = flow.history();
+            out.push((
+                "flow.times".into(),
+                Saved::Replicated(history.iter().map(|h| h.0).collect()),
+            ));
+            for ((_, u, v), prefix) in history.iter().zip(["", "previous_"]) {
+                out.push((format!("flow.{prefix}u"), Saved::Grid(u)));
+                out.push((format!("flow.{prefix}v"), Saved::Grid(v)));
+            }
         }
         out
     }
 
     /// Restores the warm start and, when the checkpoint holds one, the Navier–Stokes flow
     /// (which puts a run that was in Navier–Stokes mode back in it).
-    fn restore(&mut self, arrays: &[SavedArray]) -> Result<(), SolverError> {
-        let warm = arrays
-            .iter()
-            .find(|(n, _)| n == "warm")
-            .map(|(_, a)| a.clone())
-            .unwrap_or_default();
-        self.solver.set_warm_start(warm);
-        let flow: Vec<SavedArray> = arrays
-            .iter()
-            .filter_map(|(n, a)| n.strip_prefix("flow.").map(|s| (s.to_string(), a.clone())))
-            .collect();
-        if !flow.is_empty() {
-            let mut state = InertialFlow::new(&self.slab, &self.fluid);
-            let like = self.solver.zeros();
-            state.restore(&flow, (&like.u, &like.v))?;
-            self.inertia = Some(state);
+    fn restore(&mut self, saved: &Scope) -> Result<(), SolverError> {
+        match (saved.points("lambda"), saved.replicated("rigid")) {
+            (Some((2, markers)), Some(bodies)) => self.solver.set_warm_start(markers, bodies),
+            (None, None) => self.solver.set_warm_start(&[], &[]),
+            _ => {
+                return Err(SolverError::WarmState(
+                    "checkpoint holds an incomplete rigid-body warm start".into(),
+                ))
+            }
         }
+        let flow = saved.scope("flow.");
+        let Some(times) = flow.replicated("times") else {
+            return if flow.is_empty() {
+                Ok(())
+            } else {
+                Err(SolverError::WarmState(
+                    "checkpoint holds Navier–Stokes fields without their times".into(),
+                ))
+            };
+        };
+        let like = self.solver.zeros();
+        let mut history = Vec::new();
+        for (&t, prefix) in times.iter().zip(["", "previous_"]) {
+            let field = |c: &str, like: &decomposition::Field| {
+                let name = format!("{prefix}{c}");
+                flow.grid(&name)
+                    .ok_or_else(|| {
+                        SolverError::WarmState(format!(
+                            "checkpoint lacks the Navier–Stokes state `mobility.flow.{name}`"
+                        ))
+                    })?
+                    .to_field(&format!("mobility.flow.{name}"), like.layout().clone())
+                    .map_err(SolverError::WarmState)
+            };
+            history.push((t, field("u", &like.u)?, field("v", &like.v)?));
+        }
+        if times.len() > 2 {
+            return Err(SolverError::WarmState(format!(
+                "checkpoint's Navier–Stokes history holds {} times, at most 2",
+                times.len()
+            )));
+        }
+        let mut state = InertialFlow::new(&self.slab, &self.fluid);
+        state.restore(history)?;
+        self.inertia = Some(state);
         Ok(())
     }
 }

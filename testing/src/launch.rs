@@ -48,6 +48,15 @@ pub fn depsim(ranks: usize, dir: &Path, args: &[&str]) -> Command {
     cmd
 }
 
+/// Runs [`depsim`] to its end (bounded in time): its exit code and its standard error.
+pub fn depsim_stderr(ranks: usize, dir: &Path, args: &[&str]) -> (Option<i32>, String) {
+    let out = crate::Bounded::bounded_output(&mut depsim(ranks, dir, args)).unwrap();
+    (
+        out.status.code(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
 /// [`depsim`] at CPU priority `niceness` (`nice -n`, which execs: the pid is depsim's or
 /// mpirun's, and the ranks inherit it).
 pub fn depsim_niced(niceness: u32, ranks: usize, dir: &Path, args: &[&str]) -> Command {

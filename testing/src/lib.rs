@@ -12,6 +12,6 @@ pub mod outputs;
 pub mod scene;
 
 pub use bounded::{kill_tree, output_within, wait_within, Bounded, HANG};
-pub use launch::{depsim, depsim_bin, depsim_niced, example, mpirun, profile_dir};
-pub use outputs::{same_h5, trajectory_rows};
+pub use launch::{depsim, depsim_bin, depsim_niced, depsim_stderr, example, mpirun, profile_dir};
+pub use outputs::{copy_dir, dir_contents, same_h5, trajectory_rows};
 pub use scene::{scratch, two_circles, with_keys, TWO_CIRCLES};

@@ -4,6 +4,7 @@
 pub mod arrows;
 pub mod check;
 pub mod forces;
+pub mod restart;
 pub mod simulate;
 pub mod velocities;
 

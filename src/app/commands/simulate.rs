@@ -7,8 +7,10 @@
 //! `trajectories.csv`, and, as `[output]` asks, an HDF5 snapshot (φ, |E|, u, v, p, particles,
 //! markers with tractions; `fields.xmf` for ParaView) and a PNG of |E| with the particles.
 //! Checkpoints every `checkpoint_every`; at the end a summary, a pair-angle plot and a
-//! trajectory plot.
+//! trajectory plot. The scene text is written next to the outputs as `scene.toml` (and kept
+//! in every checkpoint), so that `depsim run --restart DIR` alone continues DIR's run.
 
+use super::restart::Restart;
 use super::{coupled_model, draw_field, reynolds_number, slab_grid, Error};
 use crate::app::log::Log;
 use crate::app::phases::PhaseClock;
@@ -19,14 +21,13 @@ use crate::dynamics::electric_forces::ElectricForces;
 use crate::dynamics::mobility::FluidMobility;
 use crate::dynamics::stepper::{BodyState, Evaluation, Scheme, StepControl, Stepper};
 use crate::dynamics::time_loop::{march, RunConfig, RunSummary};
-use crate::io::checkpoint::{fingerprint, Checkpoint};
 use crate::io::{
-    plot_lines, FieldData, LinePlot, MarkerData, MarkerQuantity, OutputSeries, ParticleRecord,
-    RunInfo, Series, Snapshot,
+    plot_lines, write_atomic, FieldData, LinePlot, MarkerData, MarkerQuantity, OutputSeries,
+    ParticleRecord, RunInfo, Series, Snapshot,
 };
 use crate::scene::{Scene, TimeScheme};
 use decomposition::Comm;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
 use std::time::Duration;
@@ -76,26 +77,30 @@ fn stop_flag() -> Result<Arc<AtomicBool>, Error> {
     Ok(flag)
 }
 
+/// Name of the scene file written into the output directory.
+pub const SCENE_FILE: &str = "scene.toml";
+
+/// Runs `scene`, from the start or from the checkpoint `restart` chose
+/// ([`super::restart::select`]). Collective.
 pub fn simulate(
     scene: &Scene,
-    restart: Option<&Path>,
+    restart: Option<Restart>,
     watchdog: Option<Duration>,
     comm: &Comm,
     log: &Log,
 ) -> Result<RunSummary, Error> {
-    let dir: PathBuf = restart.map_or_else(|| scene.output.directory.clone(), Path::to_path_buf);
-    let checkpoint = match restart {
-        Some(d) => {
-            let path = Checkpoint::newest(d)?;
-            log.info(format_args!("restarting from {}", path.display()));
-            Some(Checkpoint::read(&path, &fingerprint(&scene.text))?)
-        }
-        None => None,
+    let (dir, checkpoint) = match restart {
+        Some(r) => (r.dir, Some(r.checkpoint)),
+        None => (scene.output.directory.clone(), None),
     };
-    if comm.is_root() {
-        std::fs::create_dir_all(&dir).map_err(|e| format!("{}: {e}", dir.display()))?;
-    }
-    comm.barrier();
+    let written = if comm.is_root() {
+        std::fs::create_dir_all(&dir)
+            .map_err(|e| format!("{}: {e}", dir.display()))
+            .and_then(|()| write_scene(&dir, &scene.text))
+    } else {
+        Ok(())
+    };
+    comm.agree_reason(written)?;
     // Every line of the run, the per-output phase costs included, also goes to its log.
     let log = &log
         .with_file(&dir.join(LOG_NAME))
@@ -146,7 +151,7 @@ pub fn simulate(
     let mut said_model = checkpoint.is_none();
     let mut index = checkpoint
         .as_ref()
-        .map_or(0, |ck| ck.header.next_output as usize);
+        .map_or(0, |ck| ck.header.schedule.outputs as usize);
     let summary = march(
         comm,
         &mut model,
@@ -218,11 +223,21 @@ pub fn simulate(
     if let Some(t) = summary.stopped_at {
         log.info(format_args!(
             "stopped by a signal at t = {t} s after writing a checkpoint there; continue with \
-             `depsim run SCENE --restart {}`",
+             `depsim run --restart {}`",
             dir.display()
         ));
     }
     Ok(summary)
+}
+
+/// `dir/scene.toml` holds `text` (rewritten only when it differs: it may be the very file
+/// the run was started from).
+fn write_scene(dir: &Path, text: &str) -> Result<(), String> {
+    let path = dir.join(SCENE_FILE);
+    if std::fs::read(&path).is_ok_and(|b| b == text.as_bytes()) {
+        return Ok(());
+    }
+    write_atomic(&path, text.as_bytes()).map_err(|e| e.to_string())
 }
 
 fn write_snapshot(

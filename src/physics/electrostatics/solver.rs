@@ -91,38 +91,32 @@ impl ElectricSolver {
         self.warm = None;
     }
 
-    /// The warm-start state as global arrays, for checkpoints: control-point counts per
-    /// particle, the flat jump `q`, and the particle-induced potential `φ_q` (x-major, as
-    /// [`Field::gather_global`]). `None` before the first solve. Collective.
-    pub fn warm_state(&self, comm: &Comm) -> Option<(Vec<usize>, Vec<f64>, Vec<f64>)> {
-        self.warm
-            .as_ref()
-            .map(|(c, q, u)| (c.clone(), q.clone(), u.gather_global(comm)))
+    /// The warm-start state, for checkpoints: control-point counts per particle, the flat
+    /// jump `q` (replicated) and this rank's slab of the particle-induced potential `φ_q`.
+    /// `None` before the first solve.
+    pub fn warm_state(&self) -> Option<(&[usize], &[f64], &Field)> {
+        self.warm.as_ref().map(|(c, q, u)| (&c[..], &q[..], u))
     }
 
-    /// Restores a state from [`ElectricSolver::warm_state`], so that a restarted run repeats
-    /// the next solve bit for bit.
+    /// Restores a state from [`ElectricSolver::warm_state`] (`potential` in this solver's
+    /// layout, its owned points set; the halo is filled here), so that a restarted run
+    /// repeats the next solve bit for bit. Collective.
     pub fn restore_warm_state(
         &mut self,
         comm: &Comm,
         counts: Vec<usize>,
         q: Vec<f64>,
-        potential: &[f64],
+        mut potential: Field,
     ) -> Result<(), ElectricError> {
-        let g = &self.slab.grid;
-        if potential.len() != g.nx * g.ny || q.len() != counts.iter().sum::<usize>() {
+        if potential.layout() != &self.layout || q.len() != counts.iter().sum::<usize>() {
             return Err(ElectricError::Input(format!(
-                "warm state: expected {} potential values and {} jumps, got {} and {}",
-                g.nx * g.ny,
+                "warm state: expected the potential's layout and {} jumps, got {} jumps",
                 counts.iter().sum::<usize>(),
-                potential.len(),
                 q.len()
             )));
         }
-        let mut u = Field::zeros(self.layout.clone());
-        u.set_owned_from_global(potential);
-        u.fill_halo(comm);
-        self.warm = Some((counts, q, u));
+        potential.fill_halo(comm);
+        self.warm = Some((counts, q, potential));
         Ok(())
     }
 

@@ -51,9 +51,6 @@ pub struct InertialFlow {
     pending: Option<Flow>,
 }
 
-/// Names of the state a checkpoint must keep, in the order of [`InertialFlow::save`].
-pub const SAVED: [&str; 5] = ["times", "u", "v", "previous_u", "previous_v"];
-
 impl InertialFlow {
     pub fn new(slab: &SlabGrid, fluid: &FluidParams) -> Self {
         Self {
@@ -192,77 +189,31 @@ impl InertialFlow {
         }
     }
 
-    /// The committed state as global arrays named by [`SAVED`] (collective): `times` holds
-    /// the committed time and the previous one (NaN when absent).
-    pub fn save(&self, comm: &Comm) -> Vec<(String, Vec<f64>)> {
-        let t = |f: &Option<Flow>| f.as_ref().map_or(f64::NAN, |f| f.time);
-        let gather = |f: &Option<Flow>, v: bool| {
-            f.as_ref().map_or(Vec::new(), |f| {
-                if v {
-                    f.v.gather_global(comm)
-                } else {
-                    f.u.gather_global(comm)
-                }
-            })
-        };
-        vec![
-            (SAVED[0].into(), vec![t(&self.current), t(&self.previous)]),
-            (SAVED[1].into(), gather(&self.current, false)),
-            (SAVED[2].into(), gather(&self.current, true)),
-            (SAVED[3].into(), gather(&self.previous, false)),
-            (SAVED[4].into(), gather(&self.previous, true)),
-        ]
+    /// The committed flow and the one before it (the BDF2 history), newest first, as
+    /// (time, u, v): what a checkpoint keeps.
+    pub fn history(&self) -> Vec<(f64, &Field, &Field)> {
+        [&self.current, &self.previous]
+            .into_iter()
+            .map_while(|f| f.as_ref().map(|f| (f.time, &f.u, &f.v)))
+            .collect()
     }
 
-    /// Restores a [`InertialFlow::save`]d state; `like` gives the field layouts (u, v).
-    pub fn restore(
-        &mut self,
-        arrays: &[(String, Vec<f64>)],
-        like: (&Field, &Field),
-    ) -> Result<(), HydroError> {
-        let get = |name: &str| {
-            arrays
-                .iter()
-                .find(|(n, _)| n == name)
-                .map(|(_, a)| a.as_slice())
-                .ok_or_else(|| {
-                    HydroError::Checkpoint(format!(
-                        "checkpoint lacks the Navier–Stokes state `{name}`"
-                    ))
-                })
-        };
-        let times = get(SAVED[0])?;
-        if times.len() != 2 {
+    /// Restores an [`InertialFlow::history`] (newest first, at most two states, times
+    /// decreasing; the fields in the solver's layouts, owned points set).
+    pub fn restore(&mut self, history: Vec<(f64, Field, Field)>) -> Result<(), HydroError> {
+        let times: Vec<f64> = history.iter().map(|h| h.0).collect();
+        if history.len() > 2
+            || times
+                .windows(2)
+                .any(|w| w[0].partial_cmp(&w[1]) != Some(std::cmp::Ordering::Greater))
+        {
             return Err(HydroError::Checkpoint(format!(
-                "checkpoint's Navier–Stokes `times` holds {} values, expected 2",
-                times.len()
+                "checkpoint's Navier–Stokes history has times {times:?}: at most two, decreasing"
             )));
         }
-        let field = |name: &str, like: &Field| -> Result<Field, HydroError> {
-            let a = get(name)?;
-            let mut f = Field::zeros(like.layout().clone());
-            let n = like.layout().nx * like.ny();
-            if a.len() != n {
-                return Err(HydroError::Checkpoint(format!(
-                    "checkpoint's Navier–Stokes `{name}` holds {} values, the grid needs {n}",
-                    a.len()
-                )));
-            }
-            f.set_owned_from_global(a);
-            Ok(f)
-        };
-        let flow = |t: f64, un: &str, vn: &str| -> Result<Option<Flow>, HydroError> {
-            if t.is_nan() {
-                return Ok(None);
-            }
-            Ok(Some(Flow {
-                time: t,
-                u: field(un, like.0)?,
-                v: field(vn, like.1)?,
-            }))
-        };
-        self.current = flow(times[0], SAVED[1], SAVED[2])?;
-        self.previous = flow(times[1], SAVED[3], SAVED[4])?;
+        let mut flows = history.into_iter().map(|(time, u, v)| Flow { time, u, v });
+        self.current = flows.next();
+        self.previous = flows.next();
         self.pending = None;
         Ok(())
     }

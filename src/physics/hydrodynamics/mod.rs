@@ -138,6 +138,8 @@ pub struct HydroSolver {
     stokes: StokesSolver,
     /// Last solution `(λ, Y)` times its force scale (so a new scale can reuse it).
     warm: Vec<f64>,
+    /// Markers of the last solution: `warm` holds 2 per marker, then 3 per body.
+    warm_markers: usize,
     /// Flow state and spread forces of the last Stokes solve (work space).
     work: Option<(StokesVec, Field, Field)>,
 }
@@ -171,6 +173,7 @@ impl HydroSolver {
             options,
             stokes,
             warm: Vec::new(),
+            warm_markers: 0,
             work: None,
         })
     }
@@ -180,17 +183,21 @@ impl HydroSolver {
         self.stokes.zeros()
     }
 
-    /// The warm start of the next solve: `(λ_m, U_k, Ω_k)` scaled as in the constraint system
-    /// times the force scale (replicated, identical on every rank). Save it in a checkpoint
-    /// so that a restarted run continues bitwise.
-    pub fn warm_start(&self) -> &[f64] {
-        &self.warm
+    /// The warm start of the next solve, `(λ_m, U_k, Ω_k)` scaled as in the constraint
+    /// system times the force scale (replicated, identical on every rank), split as (2 values
+    /// per marker, 3 per body); both empty before the first solve. Save it in a checkpoint so
+    /// that a restarted run continues bitwise.
+    pub fn warm_start(&self) -> (&[f64], &[f64]) {
+        // A solve that failed took the warm start and left none.
+        self.warm
+            .split_at((2 * self.warm_markers).min(self.warm.len()))
     }
 
     /// Restores a saved [`HydroSolver::warm_start`] (a length that does not match the next
     /// solve's markers is ignored: that solve starts cold).
-    pub fn set_warm_start(&mut self, warm: Vec<f64>) {
-        self.warm = warm;
+    pub fn set_warm_start(&mut self, markers: &[f64], bodies: &[f64]) {
+        self.warm_markers = markers.len() / 2;
+        self.warm = [markers, bodies].concat();
     }
 
     /// Markers of every particle (global order: particle, then marker) and their bodies.
@@ -415,6 +422,7 @@ impl HydroSolver {
             .map(|k| y[3 * k + 2] * uv / h)
             .collect();
         self.warm = x.iter().map(|v| v * fs).collect();
+        self.warm_markers = nm;
         Ok(RigidSolution {
             velocities,
             angular_velocities,

@@ -1,0 +1,251 @@
+//! Damaged checkpoints.
+//!
+//! - Single-bit flips (every bit of the preamble and the header, one bit in every fifth byte
+//!   of the arrays) and every truncation of a checkpoint are found by the checks a restart
+//!   makes (`verify_bytes`, on one process).
+//! - Bit flips and truncations at random offsets of the newest checkpoint (proptest, fixed
+//!   seed), restarted on 1 or 2 ranks: the run warns naming the damaged file, continues from
+//!   the checkpoint before it, and ends with the uninterrupted run's trajectories byte for
+//!   byte. A flip in the last chunk of the potential, which on 2 ranks only rank 1 reads, is
+//!   found there and agreed on by both ranks.
+//! - Every checkpoint damaged: exit code 2, each fault listed, the directory unchanged.
+//!
+//! `PROPTEST_CASES` overrides the number of random damages (24 by default, about 30 s).
+
+use depsim::io::checkpoint::{self, verify_bytes};
+use proptest::prelude::*;
+use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
+use std::path::{Path, PathBuf};
+use testing::{copy_dir, dir_contents as contents};
+
+/// The test scene to t = 0.15 s, a checkpoint at 0.05, 0.1 and 0.15; no fields or pictures
+/// (the restart path reads the same checkpoint either way).
+fn scene() -> String {
+    testing::two_circles(&[
+        ("time.end", "0.15"),
+        ("output.fields", "false"),
+        ("output.png", "false"),
+    ])
+}
+
+fn run(ranks: usize, dir: &Path, args: &[&str]) -> (Option<i32>, String) {
+    testing::depsim_stderr(ranks, dir, args)
+}
+
+/// The uninterrupted run: its directory, and a copy as a run killed after its checkpoint at
+/// t = 0.1 s leaves it (the final checkpoint removed), with its two checkpoints.
+struct Runs {
+    base: PathBuf,
+    reference: Vec<u8>,
+    cut: PathBuf,
+    newest: PathBuf,
+    older: PathBuf,
+}
+
+fn runs(name: &str) -> Runs {
+    let base = testing::scratch(&format!("checkpoint-faults-{name}"), &scene());
+    let (code, err) = run(1, &base, &["run", "scene.toml"]);
+    assert_eq!(code, Some(0), "{err}");
+    let out = base.join("out");
+    let reference = std::fs::read(out.join("trajectories.csv")).unwrap();
+    let cks = checkpoint::list(&out).unwrap();
+    assert_eq!(cks.len(), 3, "{cks:?}");
+    let cut = base.join("cut");
+    copy_dir(&out, &cut);
+    std::fs::remove_file(cut.join(cks[0].file_name().unwrap())).unwrap();
+    let name = |p: &PathBuf| cut.join(p.file_name().unwrap());
+    Runs {
+        reference,
+        newest: name(&cks[1]),
+        older: name(&cks[2]),
+        cut,
+        base,
+    }
+}
+
+#[derive(Debug, Clone, Copy)]
+enum Damage {
+    Flip { at: usize, bit: u8 },
+    Cut { to: usize },
+}
+
+fn damaged(bytes: &[u8], d: Damage) -> Vec<u8> {
+    match d {
+        Damage::Flip { at, bit } => {
+            let mut b = bytes.to_vec();
+            b[at] ^= 1 << bit;
+            b
+        }
+        Damage::Cut { to } => bytes[..to].to_vec(),
+    }
+}
+
+#[test]
+fn every_flip_and_every_cut_is_found() {
+    let r = runs("all");
+    let bytes = std::fs::read(&r.newest).unwrap();
+    let header = verify_bytes(&bytes).expect("the written checkpoint is intact");
+    let end_of_data = header
+        .arrays
+        .last()
+        .map_or(48, |a| a.offset as usize + 8 * a.len());
+    let t0 = std::time::Instant::now();
+    let mut tried = 0;
+    for at in 0..bytes.len() {
+        // Every bit of the preamble and the header; in the arrays one byte in 5, each with
+        // another bit (5 and 8 coprime: every bit position comes round), as every value's
+        // every bit is checked in `cargo test --lib checksum`.
+        let bits: Vec<u8> = if at < 48 || at >= end_of_data {
+            (0..8).collect()
+        } else if at % 5 == 0 {
+            vec![(at % 8) as u8]
+        } else {
+            Vec::new()
+        };
+        for bit in bits {
+            let d = Damage::Flip { at, bit };
+            assert!(
+                verify_bytes(&damaged(&bytes, d)).is_err(),
+                "{d:?} not found"
+            );
+            tried += 1;
+        }
+    }
+    for to in 0..bytes.len() {
+        assert!(verify_bytes(&bytes[..to]).is_err(), "cut to {to} not found");
+    }
+    eprintln!(
+        "{tried} flips and {} cuts of a {}-byte checkpoint, all found, in {:.1} s",
+        bytes.len(),
+        bytes.len(),
+        t0.elapsed().as_secs_f64()
+    );
+    std::fs::remove_dir_all(r.base).unwrap();
+}
+
+fn cases(default: u32) -> u32 {
+    std::env::var("PROPTEST_CASES")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(default)
+}
+
+/// Restarts a copy of the cut run whose newest checkpoint is `d`-damaged, on `ranks`.
+fn restart_past(r: &Runs, n: usize, ranks: usize, d: Damage) -> Result<(), TestCaseError> {
+    let dir = r.base.join(format!("case{n}"));
+    copy_dir(&r.cut, &dir.join("out"));
+    let bytes = std::fs::read(&r.newest).unwrap();
+    let target = dir.join("out").join(r.newest.file_name().unwrap());
+    std::fs::write(&target, damaged(&bytes, d)).unwrap();
+    let (code, err) = run(ranks, &dir, &["run", "--restart", "out"]);
+    let name = |p: &PathBuf| format!("out/{}", p.file_name().unwrap().to_str().unwrap());
+    prop_assert_eq!(code, Some(0), "{} rank(s), {:?}: {}", ranks, d, err);
+    prop_assert!(
+        err.contains(&format!("warning: checkpoint {}", name(&r.newest))),
+        "{} rank(s), {:?}: no warning: {}",
+        ranks,
+        d,
+        err
+    );
+    prop_assert!(
+        err.contains(&format!("restarting from {}", name(&r.older))),
+        "{} rank(s), {:?}: {}",
+        ranks,
+        d,
+        err
+    );
+    let traj = std::fs::read(dir.join("out/trajectories.csv")).unwrap();
+    prop_assert!(
+        traj == r.reference,
+        "{} rank(s), {:?}: trajectories differ",
+        ranks,
+        d
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+    Ok(())
+}
+
+#[test]
+fn a_damaged_checkpoint_is_skipped_and_the_run_is_the_same() {
+    let r = runs("random");
+    let len = std::fs::read(&r.newest).unwrap().len();
+    // Rank 1 alone reads the last chunk of the potential (2 ranks, 48 of 96 columns each).
+    let header = checkpoint::verify_file(&r.newest).unwrap();
+    let phi = header
+        .arrays
+        .iter()
+        .find(|a| a.name == "force.phi")
+        .unwrap();
+    let last = phi.offset as usize + 8 * phi.len() - 8;
+    restart_past(&r, 0, 2, Damage::Flip { at: last, bit: 52 }).unwrap();
+
+    let mut runner = TestRunner::new_with_rng(
+        Config {
+            cases: cases(24),
+            failure_persistence: None,
+            max_shrink_iters: 4,
+            ..Config::default()
+        },
+        TestRng::deterministic_rng(RngAlgorithm::ChaCha),
+    );
+    let damage = prop_oneof![
+        3 => (0..len, 0u8..8).prop_map(|(at, bit)| Damage::Flip { at, bit }),
+        1 => (0..len).prop_map(|to| Damage::Cut { to }),
+    ];
+    let n = std::cell::Cell::new(0);
+    let t0 = std::time::Instant::now();
+    runner
+        .run(&(1usize..=2, damage), |(ranks, d)| {
+            n.set(n.get() + 1);
+            restart_past(&r, n.get(), ranks, d)
+        })
+        .unwrap();
+    eprintln!(
+        "{} damaged restarts, each the uninterrupted run, in {:.1} s",
+        n.get(),
+        t0.elapsed().as_secs_f64()
+    );
+    std::fs::remove_dir_all(r.base).unwrap();
+}
+
+#[test]
+fn with_every_checkpoint_damaged_nothing_is_written() {
+    let r = runs("none");
+    for (ranks, d) in [
+        (
+            1,
+            [Damage::Cut { to: 1000 }, Damage::Flip { at: 40000, bit: 3 }],
+        ),
+        (
+            2,
+            [
+                Damage::Flip { at: 7, bit: 0 },
+                Damage::Flip { at: 60000, bit: 7 },
+            ],
+        ),
+    ] {
+        let dir = r.base.join(format!("none{ranks}"));
+        copy_dir(&r.cut, &dir.join("out"));
+        for (p, d) in [&r.newest, &r.older].into_iter().zip(d) {
+            let target = dir.join("out").join(p.file_name().unwrap());
+            std::fs::write(&target, damaged(&std::fs::read(p).unwrap(), d)).unwrap();
+        }
+        let before = contents(&dir.join("out"));
+        let (code, err) = run(ranks, &dir, &["run", "--restart", "out"]);
+        assert_eq!(code, Some(2), "{ranks} rank(s): {err}");
+        assert!(
+            err.contains("no intact checkpoint in out (2 tried)"),
+            "{err}"
+        );
+        assert!(
+            err.contains("truncated") || err.contains("not a depsim checkpoint"),
+            "{err}"
+        );
+        assert!(err.contains("checksum mismatch"), "{err}");
+        assert!(
+            contents(&dir.join("out")) == before,
+            "{ranks} rank(s): a refused restart changed the run directory"
+        );
+    }
+    std::fs::remove_dir_all(r.base).unwrap();
+}

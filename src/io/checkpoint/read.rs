@@ -272,3 +272,96 @@ pub fn list_agreed(comm: &Comm, dir: &Path) -> Result<Vec<PathBuf>, CheckpointEr
         .map(PathBuf::from)
         .collect())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::super::checksum::fnv1a;
+    use super::super::format::{encode_values, Schedule, FORMAT, VERSION};
+    use super::*;
+    use std::collections::BTreeMap;
+
+    /// A whole checkpoint file holding one grid array `values` (3 x-columns) with checksums
+    /// that match them, whatever they are: what a writer that skipped its own checks leaves.
+    fn file(values: &[f64], replicated: BTreeMap<String, Vec<f64>>) -> Vec<u8> {
+        let sums = (0..values.len().div_ceil(CHUNK))
+            .map(|c| {
+                let hi = ((c + 1) * CHUNK).min(values.len());
+                format!("{:016x}", chunk_sum(c * CHUNK, &values[c * CHUNK..hi]))
+            })
+            .collect();
+        let header = Header {
+            format: FORMAT.into(),
+            version: VERSION,
+            time: 0.5,
+            step: 7,
+            schedule: Schedule {
+                end: 1.0,
+                output_every: 0.1,
+                checkpoint_every: Some(0.5),
+                next_output: 6,
+                outputs: 6,
+                next_checkpoint: 2,
+            },
+            ranks: 1,
+            scene: "[domain]".into(),
+            replicated,
+            arrays: vec![ArrayEntry {
+                name: "force.phi".into(),
+                kind: ArrayKind::Grid,
+                stagger: Some("cell".into()),
+                shape: [3, values.len() / 3],
+                offset: PREAMBLE as u64,
+                chunk: CHUNK,
+                checksums: sums,
+                finite: true,
+            }],
+        };
+        let json = serde_json::to_vec(&header).unwrap();
+        let offset = (PREAMBLE + 8 * values.len()) as u64;
+        let pre = Preamble {
+            header_offset: offset,
+            header_len: json.len() as u64,
+            header_sum: fnv1a(&json),
+        };
+        let mut bytes = pre.encode().to_vec();
+        bytes.extend(encode_values(values));
+        bytes.extend(json);
+        bytes
+    }
+
+    /// Checksums prove that the bytes are those written, not that the values are usable:
+    /// a non-finite value is refused in a distributed array and in a replicated one.
+    #[test]
+    fn a_non_finite_value_is_refused_even_with_matching_checksums() {
+        let values: Vec<f64> = (0..3 * 5000).map(|i| i as f64 * 0.25).collect();
+        let states = || BTreeMap::from([("bodies.state".to_string(), vec![1.0, 2.0, 0.0])]);
+        let h = verify_bytes(&file(&values, states())).expect("an intact file");
+        assert_eq!((h.step, h.arrays[0].checksums.len()), (7, 4));
+        for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+            let mut v = values.clone();
+            v[9000] = bad;
+            let e = verify_bytes(&file(&v, states())).unwrap_err();
+            assert_eq!(e, "array force.phi: value 9000 is not finite");
+        }
+        let mut r = states();
+        r.insert("stepper.next_step".into(), vec![f64::INFINITY]);
+        let e = verify_bytes(&file(&values, r)).unwrap_err();
+        assert!(e.contains("not valid") || e.contains("non-finite"), "{e}");
+    }
+
+    /// The header's times read back to the bit: a restart compares them with output times
+    /// `k · every` (19 · 0.05 = 0.9500000000000001 came back one ulp low with serde_json's
+    /// default float parsing, and a restart dropped that output's rows).
+    #[test]
+    fn header_times_read_back_bitwise() {
+        let bytes = file(&[1.0, 2.0, 3.0], BTreeMap::new());
+        let mut h = verify_bytes(&bytes).unwrap();
+        for k in 0..400u64 {
+            h.time = k as f64 * 0.05;
+            h.schedule.end = 0.05 * (1.0 + k as f64 / 7.0);
+            let back: Header = serde_json::from_slice(&serde_json::to_vec(&h).unwrap()).unwrap();
+            assert_eq!(back.time.to_bits(), h.time.to_bits(), "{k}");
+            assert_eq!(back.schedule.end.to_bits(), h.schedule.end.to_bits(), "{k}");
+        }
+    }
+}

@@ -2,7 +2,8 @@
 //! there, says so and exits with code 4; `--restart` then continues and rewrites the
 //! trajectories byte for byte as the uninterrupted run — on 1 rank, and on 2 ranks under
 //! `mpirun` with the signal sent to one rank only (as a batch system's signal may reach the
-//! ranks at different times): the ranks agree to stop at the same step.
+//! ranks at different times): the ranks agree to stop at the same step. A signal that arrives
+//! while the outputs of a time are written stops the run at that time, without another step.
 
 use testing::Bounded;
 
@@ -113,6 +114,111 @@ fn sigterm_checkpoints_and_the_restart_is_bitwise() {
             traj(&dir),
             reference,
             "{ranks} rank(s): restarted trajectories differ from the uninterrupted run"
+        );
+    }
+}
+
+/// The `depsim` ranks of a launched run: the process itself on 1 rank, mpirun's children on
+/// more (waits until all have started).
+fn ranks_of(child: &Child, ranks: usize) -> Vec<i32> {
+    if ranks == 1 {
+        return vec![child.id() as i32];
+    }
+    let t0 = Instant::now();
+    loop {
+        let out = Command::new("pgrep")
+            .args(["-P", &child.id().to_string(), "depsim"])
+            .bounded_output()
+            .expect("pgrep (procps)");
+        let pids: Vec<i32> = String::from_utf8_lossy(&out.stdout)
+            .lines()
+            .filter_map(|l| l.trim().parse().ok())
+            .collect();
+        if pids.len() == ranks {
+            return pids;
+        }
+        assert!(t0.elapsed() < Duration::from_secs(60), "ranks not found");
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}
+
+/// The `fields_NNNNNN.h5.tmp` being written in `out`, with N ≥ 2, if any.
+fn snapshot_in_progress(out: &Path) -> Option<(usize, PathBuf)> {
+    std::fs::read_dir(out).ok()?.find_map(|e| {
+        let name = e.ok()?.file_name().into_string().ok()?;
+        let k: usize = name
+            .strip_prefix("fields_")?
+            .strip_suffix(".h5.tmp")?
+            .parse()
+            .ok()?;
+        (k >= 2).then(|| (k, out.join(name)))
+    })
+}
+
+/// A SIGTERM that reaches a rank while it writes the outputs of time t (the HDF5 snapshot's
+/// `.tmp` still there after the signal was sent) stops the run at t once they are written,
+/// with no further step: the checkpoint, the last trajectory rows and the reported stop are
+/// all at t. (Before, the run took one more step first.) On 1 rank, and on 2 with the signal
+/// to rank 1 only. The time from the signal to the end of the process is printed.
+#[test]
+fn sigterm_during_a_snapshot_write_stops_at_that_output() {
+    let scene = testing::two_circles(&[
+        ("time.end", "1.0"),
+        ("output.checkpoint_every", "0.5"),
+        ("output.png", "false"),
+    ]);
+    for ranks in [1, 2] {
+        let mut caught = None;
+        for attempt in 0..8 {
+            let dir = testing::scratch(&format!("cli-signal-io{ranks}-{attempt}"), &scene);
+            let child = testing::depsim_niced(10, ranks, &dir, &["run", "scene.toml"])
+                .stdout(Stdio::piped())
+                .stderr(Stdio::piped())
+                .spawn()
+                .expect("depsim or mpirun");
+            let target = *ranks_of(&child, ranks).last().unwrap();
+            let out = dir.join("out");
+            let t0 = Instant::now();
+            let (k, tmp) = loop {
+                if let Some(found) = snapshot_in_progress(&out) {
+                    break found;
+                }
+                assert!(t0.elapsed() < Duration::from_secs(120), "no snapshot seen");
+                std::thread::sleep(Duration::from_micros(200));
+            };
+            // SAFETY: kill(2) on a process this test started.
+            assert_eq!(unsafe { libc::kill(target, libc::SIGTERM) }, 0);
+            let sent = Instant::now();
+            let during = tmp.exists();
+            let (code, err) = finish(child);
+            let latency = sent.elapsed();
+            if !during {
+                // The write had ended before the signal: the stop came after a step.
+                std::fs::remove_dir_all(&dir).unwrap();
+                continue;
+            }
+            assert_eq!(code, Some(4), "{ranks} rank(s): {err}");
+            let t = k as f64 * 0.05;
+            assert!(
+                err.contains(&format!("stopped by a signal at t = {t} s")),
+                "{ranks} rank(s), snapshot {k} (t = {t} s): {err}"
+            );
+            let rows = traj(&dir);
+            let last = rows.lines().last().unwrap().split(',').next().unwrap();
+            assert_eq!(last.parse::<f64>().unwrap(), t, "{ranks} rank(s)");
+            let newest = depsim::io::checkpoint::list(&out).unwrap();
+            let header = depsim::io::checkpoint::verify_file(&newest[0]).unwrap();
+            assert_eq!(header.time, t, "{ranks} rank(s): the stop's checkpoint");
+            std::fs::remove_dir_all(&dir).unwrap();
+            caught = Some((attempt, latency));
+            break;
+        }
+        let (attempt, latency) =
+            caught.expect("no signal landed inside a snapshot write in 8 attempts");
+        eprintln!(
+            "{ranks} rank(s): SIGTERM inside snapshot write (attempt {}): ended {:.0} ms later",
+            attempt + 1,
+            latency.as_secs_f64() * 1e3
         );
     }
 }

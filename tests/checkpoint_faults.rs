@@ -9,6 +9,8 @@
 //!   byte. A flip in the last chunk of the potential, which on 2 ranks only rank 1 reads, is
 //!   found there and agreed on by both ranks.
 //! - Every checkpoint damaged: exit code 2, each fault listed, the directory unchanged.
+//! - The checksums do not depend on the rank count: a 2-rank run's checkpoints hold the
+//!   1-rank run's arrays and sums byte for byte, and verify when read by slab on 3 ranks.
 //!
 //! `PROPTEST_CASES` overrides the number of random damages (24 by default, about 30 s).
 
@@ -247,5 +249,45 @@ fn with_every_checkpoint_damaged_nothing_is_written() {
             "{ranks} rank(s): a refused restart changed the run directory"
         );
     }
+    std::fs::remove_dir_all(r.base).unwrap();
+}
+
+/// The same run on 2 ranks writes checkpoints whose arrays and chunk sums are those of the
+/// 1-rank run's, byte for byte (only the `ranks` field of the header differs); the 2-rank
+/// checkpoint read by slab on 3 ranks verifies and continues to the same trajectories.
+#[test]
+fn checksums_do_not_depend_on_the_rank_count() {
+    let r = runs("ranks");
+    let two = r.base.join("two");
+    std::fs::create_dir_all(&two).unwrap();
+    std::fs::write(two.join("scene.toml"), scene()).unwrap();
+    let (code, err) = run(2, &two, &["run", "scene.toml"]);
+    assert_eq!(code, Some(0), "{err}");
+    let one_cks = checkpoint::list(&r.base.join("out")).unwrap();
+    let two_cks = checkpoint::list(&two.join("out")).unwrap();
+    assert_eq!(one_cks.len(), two_cks.len());
+    for (a, b) in one_cks.iter().zip(&two_cks) {
+        let (ha, hb) = (
+            checkpoint::verify_file(a).unwrap(),
+            checkpoint::verify_file(b).unwrap(),
+        );
+        assert_eq!((ha.ranks, hb.ranks), (1, 2));
+        assert_eq!(ha.arrays, hb.arrays, "{}: array entries", b.display());
+        assert_eq!(ha.replicated, hb.replicated);
+        let end = ha
+            .arrays
+            .last()
+            .map_or(48, |e| e.offset as usize + 8 * e.len());
+        let (ba, bb) = (std::fs::read(a).unwrap(), std::fs::read(b).unwrap());
+        assert!(ba[48..end] == bb[48..end], "{}: array bytes", b.display());
+    }
+    // Cut after the 0.1 s checkpoint, continued on 3 ranks (32 of the 96 columns each).
+    std::fs::remove_file(&two_cks[0]).unwrap();
+    let (code, err) = run(3, &two, &["run", "--restart", "out"]);
+    assert_eq!(code, Some(0), "{err}");
+    assert!(
+        std::fs::read(two.join("out/trajectories.csv")).unwrap() == r.reference,
+        "the 3-rank continuation of the 2-rank run differs from the 1-rank run"
+    );
     std::fs::remove_dir_all(r.base).unwrap();
 }

@@ -15,20 +15,24 @@ fn depsim(dir: &Path, args: &[&str]) -> (Option<i32>, String) {
     testing::depsim_stderr(1, dir, args)
 }
 
-/// `depsim run SCENE --restart out` fails with exit code 2, `needles` in its message, and
-/// leaves every file of `out` as it was.
-fn refused(dir: &Path, scene: &str, needles: &[&str]) {
+/// `depsim run SCENE --restart out` on `ranks` fails with exit code 2, `needles` in its
+/// message, and leaves every file of `out` as it was.
+fn refused_on(ranks: usize, dir: &Path, scene: &str, needles: &[&str]) {
     let out = dir.join("out");
     let before = contents(&out);
-    let (code, err) = depsim(dir, &["run", scene, "--restart", "out"]);
-    assert_eq!(code, Some(2), "{err}");
+    let (code, err) = testing::depsim_stderr(ranks, dir, &["run", scene, "--restart", "out"]);
+    assert_eq!(code, Some(2), "{ranks} rank(s): {err}");
     for n in needles {
-        assert!(err.contains(n), "{n:?} not in: {err}");
+        assert!(err.contains(n), "{ranks} rank(s): {n:?} not in: {err}");
     }
     assert!(
         contents(&out) == before,
-        "a refused restart changed the run directory"
+        "{ranks} rank(s): a refused restart changed the run directory"
     );
+}
+
+fn refused(dir: &Path, scene: &str, needles: &[&str]) {
+    refused_on(1, dir, scene, needles);
 }
 
 fn quiet(keys: &[(&str, &str)]) -> String {
@@ -63,6 +67,15 @@ fn changes_to_physics_are_refused_and_nothing_is_touched() {
     );
     let (code, err) = depsim(&dir, &["run", "--restart", "out"]);
     assert_eq!(code, Some(2), "{err}");
+    // On 2 ranks: the ranks agree on the refusal (the last other.toml changed
+    // fluid.conductivity), and on a complete run.
+    refused_on(
+        2,
+        &dir,
+        "other.toml",
+        &["fluid.conductivity: absent (the default) in the checkpoint's scene, 0.0002"],
+    );
+    refused_on(2, &dir, "scene.toml", &["the run is already complete"]);
     std::fs::remove_dir_all(dir).unwrap();
 }
 

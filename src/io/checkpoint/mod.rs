@@ -19,10 +19,11 @@
 //! ```
 //!
 //! Why a flat file and MPI-IO rather than parallel HDF5: every byte a reader uses is checked
-//! by this module before anything interprets it. libhdf5 parses its own metadata first, and
-//! single bit flips there crashed `h5dump` (SIGSEGV) in 11 and hung it in 1 of 300 trials
-//! (`scripts/hdf5_bitflips.py`, docs/robustness.md); its checksums cover some metadata and no
-//! contiguous raw data.
+//! by this module before anything interprets it. libhdf5 parses its own metadata first and
+//! checks no contiguous raw data: of 300 single bit flips outside the raw data of an HDF5 file
+//! shaped like a checkpoint, `h5dump` refused 22, ran past 10 s on 3 and read 275 without
+//! notice; of 100 in the raw data it noticed none (`scripts/hdf5_bitflips.py`,
+//! docs/robustness.md).
 //!
 //! Writing: [`write`]; reading: [`CheckpointFile::open`] (header) then
 //! [`CheckpointFile::load`] (this rank's slabs); [`verify_file`] checks a whole file on one

@@ -140,26 +140,6 @@ fn start(ranks: usize, dir: &Path, n: usize) -> Launch {
     Launch(child)
 }
 
-/// The depsim ranks under `mpirun` (its children), once both have started.
-fn ranks_of(mpirun: &Child, ranks: usize) -> Vec<String> {
-    let t0 = Instant::now();
-    loop {
-        let out = Command::new("pgrep")
-            .args(["-P", &mpirun.id().to_string(), "depsim"])
-            .output()
-            .expect("pgrep (procps)");
-        let pids: Vec<String> = String::from_utf8_lossy(&out.stdout)
-            .lines()
-            .map(str::to_string)
-            .collect();
-        if pids.len() == ranks {
-            return pids;
-        }
-        assert!(t0.elapsed() < Duration::from_secs(60), "ranks not started");
-        std::thread::sleep(Duration::from_millis(5));
-    }
-}
-
 /// Waits for `moment` of the run launched at `launched`; returns false if it ended first.
 fn wait_for(child: &mut Child, out: &Path, moment: Moment, launched: SystemTime) -> bool {
     let (after, tmp) = match moment {
@@ -260,8 +240,9 @@ fn killed_and_restarted(ranks: usize, moments: &[Moment], reference: &Path) {
         let before = checkpoints(&out);
         let launched = SystemTime::now();
         let mut child = start(ranks, &dir, n);
-        let pids = if ranks > 1 {
-            ranks_of(&child.0, ranks)
+        let pids: Vec<String> = if ranks > 1 {
+            let pids = testing::rank_pids(&child.0, ranks);
+            pids.iter().map(u32::to_string).collect()
         } else {
             Vec::new()
         };

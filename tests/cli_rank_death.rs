@@ -44,37 +44,6 @@ fn start(dir: &Path, args: &[&str]) -> Child {
         .expect("mpirun")
 }
 
-/// The two depsim processes under `mpirun`, in rank order (`OMPI_COMM_WORLD_RANK` of each).
-fn ranks_of(mpirun: &Child) -> Vec<u32> {
-    let t0 = Instant::now();
-    loop {
-        let out = Command::new("pgrep")
-            .args(["-P", &mpirun.id().to_string(), "depsim"])
-            .bounded_output()
-            .expect("pgrep (procps)");
-        let pids: Vec<u32> = String::from_utf8_lossy(&out.stdout)
-            .lines()
-            .filter_map(|l| l.trim().parse().ok())
-            .collect();
-        let rank = |pid: u32| -> Option<usize> {
-            let env = std::fs::read(format!("/proc/{pid}/environ")).ok()?;
-            env.split(|&b| b == 0)
-                .find_map(|v| v.strip_prefix(b"OMPI_COMM_WORLD_RANK="))
-                .and_then(|r| std::str::from_utf8(r).ok()?.parse().ok())
-        };
-        let mut ranked: Vec<(usize, u32)> = pids
-            .iter()
-            .filter_map(|&p| rank(p).map(|r| (r, p)))
-            .collect();
-        if ranked.len() == 2 {
-            ranked.sort_unstable();
-            return ranked.into_iter().map(|(_, p)| p).collect();
-        }
-        assert!(t0.elapsed() < Duration::from_secs(60), "ranks not started");
-        std::thread::sleep(Duration::from_millis(5));
-    }
-}
-
 /// Whether process `pid` still runs (a zombie awaiting its reaper does not count).
 fn running(pid: u32) -> bool {
     std::fs::read_to_string(format!("/proc/{pid}/stat"))
@@ -90,7 +59,7 @@ fn running(pid: u32) -> bool {
 /// how long the job took to end (every rank gone) and mpirun's stderr.
 fn signal_rank(dir: &Path, victim: usize, signal: &str, extra: &[&str]) -> (Duration, String) {
     let mut mpirun = start(dir, &[&["run", "scene.toml"], extra].concat());
-    let pids = ranks_of(&mpirun);
+    let pids = testing::rank_pids(&mpirun, 2);
     let t0 = Instant::now();
     while traj(dir).lines().count() < 1 + 2 * 4 {
         assert!(t0.elapsed() < Duration::from_secs(120), "no progress");

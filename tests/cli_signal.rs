@@ -59,18 +59,8 @@ fn interrupted(ranks: usize, dir: &Path) -> (Option<i32>, String) {
         );
         std::thread::sleep(Duration::from_millis(5));
     }
-    let target = if ranks == 1 {
-        child.id().to_string()
-    } else {
-        // The ranks are mpirun's children: signal the first one.
-        let out = Command::new("pgrep")
-            .args(["-P", &child.id().to_string(), "depsim"])
-            .bounded_output()
-            .expect("pgrep (procps)");
-        let pids = String::from_utf8_lossy(&out.stdout).into_owned();
-        let first = pids.lines().next().expect("a depsim rank under mpirun");
-        first.trim().to_string()
-    };
+    // On 2 ranks, rank 0 only.
+    let target = testing::rank_pids(&child, ranks)[0].to_string();
     let kill = Command::new("kill")
         .args(["-TERM", &target])
         .bounded_status()
@@ -118,30 +108,6 @@ fn sigterm_checkpoints_and_the_restart_is_bitwise() {
     }
 }
 
-/// The `depsim` ranks of a launched run: the process itself on 1 rank, mpirun's children on
-/// more (waits until all have started).
-fn ranks_of(child: &Child, ranks: usize) -> Vec<i32> {
-    if ranks == 1 {
-        return vec![child.id() as i32];
-    }
-    let t0 = Instant::now();
-    loop {
-        let out = Command::new("pgrep")
-            .args(["-P", &child.id().to_string(), "depsim"])
-            .bounded_output()
-            .expect("pgrep (procps)");
-        let pids: Vec<i32> = String::from_utf8_lossy(&out.stdout)
-            .lines()
-            .filter_map(|l| l.trim().parse().ok())
-            .collect();
-        if pids.len() == ranks {
-            return pids;
-        }
-        assert!(t0.elapsed() < Duration::from_secs(60), "ranks not found");
-        std::thread::sleep(Duration::from_millis(20));
-    }
-}
-
 /// The `fields_NNNNNN.h5.tmp` being written in `out`, with N ≥ 2, if any.
 fn snapshot_in_progress(out: &Path) -> Option<(usize, PathBuf)> {
     std::fs::read_dir(out).ok()?.find_map(|e| {
@@ -176,7 +142,7 @@ fn sigterm_during_a_snapshot_write_stops_at_that_output() {
                 .stderr(Stdio::piped())
                 .spawn()
                 .expect("depsim or mpirun");
-            let target = *ranks_of(&child, ranks).last().unwrap();
+            let target = *testing::rank_pids(&child, ranks).last().unwrap() as i32;
             let out = dir.join("out");
             let t0 = Instant::now();
             let (k, tmp) = loop {

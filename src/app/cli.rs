@@ -241,13 +241,9 @@ fn dispatch(command: &Command, env: &Environment, log: &Log) -> Result<(), Failu
                         Some(path) => Some(load_scene(Some(path), env, &limits)?),
                         None => None,
                     };
-                    let (scene, chosen) = crate::app::commands::restart::select(
-                        dir,
-                        given,
-                        env.comm(),
-                        &limits,
-                        log,
-                    )?;
+                    let (scene, chosen) =
+                        crate::app::commands::restart::select(dir, given, env.comm(), &limits, log)
+                            .map_err(Failure::Invalid)?;
                     (scene, Some(chosen))
                 }
                 None => (load_scene(scene.as_deref(), env, &limits)?, None),

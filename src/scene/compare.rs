@@ -320,27 +320,20 @@ every = 0.1
             c.contains(&"particles".to_string()) && c.contains(&"particles[2].radius".to_string()),
             "{c:?}"
         );
-        let message = restart_changes(
-            &scene(BASE),
-            &scene(&BASE.replace("max_step = 0.05", "max_step = 0.025")),
-            &Limits::serial(),
-        )
-        .unwrap()[0]
-            .to_string();
+        // The first change's message, for `from` replaced by `to`.
+        let message = |from: &str, to: &str| {
+            let changed = scene(&BASE.replace(from, to));
+            restart_changes(&scene(BASE), &changed, &Limits::serial()).unwrap()[0].to_string()
+        };
+        let m = message("max_step = 0.05", "max_step = 0.025");
         assert!(
-            message.contains("0.05 in the checkpoint's scene, 0.025 in this one"),
-            "{message}"
+            m.contains("0.05 in the checkpoint's scene, 0.025 in this one"),
+            "{m}"
         );
-        let tolerance = restart_changes(
-            &scene(BASE),
-            &scene(&BASE.replace("[time]", "[solver]\nelectric_tolerance = 3e-8\n\n[time]")),
-            &Limits::serial(),
-        )
-        .unwrap()[0]
-            .to_string();
+        let m = message("[time]", "[solver]\nelectric_tolerance = 3e-8\n\n[time]");
         assert!(
-            tolerance.starts_with("absent (the default) in the checkpoint's scene, 3e-8 in"),
-            "{tolerance}"
+            m.starts_with("absent (the default) in the checkpoint's scene, 3e-8 in"),
+            "{m}"
         );
     }
 }

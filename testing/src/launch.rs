@@ -79,3 +79,41 @@ fn launch(prefix: &[&str], ranks: usize, program: &Path) -> Command {
         .env("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1");
     cmd
 }
+
+/// The `depsim` processes of a run launched with [`depsim`] on `ranks` ranks, in rank order:
+/// the process itself on 1 rank; under `mpirun` its children, ordered by the
+/// `OMPI_COMM_WORLD_RANK` of each (waits until all have started, at most 60 s).
+pub fn rank_pids(launched: &std::process::Child, ranks: usize) -> Vec<u32> {
+    if ranks == 1 {
+        return vec![launched.id()];
+    }
+    let rank = |pid: u32| -> Option<usize> {
+        let env = std::fs::read(format!("/proc/{pid}/environ")).ok()?;
+        env.split(|&b| b == 0)
+            .find_map(|v| v.strip_prefix(b"OMPI_COMM_WORLD_RANK="))
+            .and_then(|r| std::str::from_utf8(r).ok()?.parse().ok())
+    };
+    let t0 = std::time::Instant::now();
+    loop {
+        let out = crate::Bounded::bounded_output(Command::new("pgrep").args([
+            "-P",
+            &launched.id().to_string(),
+            "depsim",
+        ]))
+        .expect("pgrep (procps)");
+        let mut ranked: Vec<(usize, u32)> = String::from_utf8_lossy(&out.stdout)
+            .lines()
+            .filter_map(|l| l.trim().parse().ok())
+            .filter_map(|p| rank(p).map(|r| (r, p)))
+            .collect();
+        if ranked.len() == ranks {
+            ranked.sort_unstable();
+            return ranked.into_iter().map(|(_, p)| p).collect();
+        }
+        assert!(
+            t0.elapsed() < std::time::Duration::from_secs(60),
+            "the {ranks} ranks did not start"
+        );
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+}

@@ -13,7 +13,6 @@
 //! Nothing in DIR is written before a checkpoint has been chosen.
 
 use super::slab_grid;
-use crate::app::cli::Failure;
 use crate::app::log::Log;
 use crate::dynamics::time_loop::check_restart;
 use crate::io::checkpoint::{list_agreed, Checkpoint, CheckpointFile};
@@ -30,23 +29,23 @@ pub struct Restart {
     pub checkpoint: Checkpoint,
 }
 
-fn refused(source: &str, key: &str, message: impl Into<String>) -> Failure {
-    Failure::Invalid(SceneErrors {
+fn refused(source: &str, key: &str, message: impl Into<String>) -> SceneErrors {
+    SceneErrors {
         source: source.to_string(),
         errors: vec![SceneError::new(key, None, message)],
-    })
+    }
 }
 
 /// Chooses the newest intact checkpoint of `dir` and the scene to run: `given`, which must
 /// agree with the checkpoint's scene on everything but `[time] end` and `[output]`, or the
-/// checkpoint's own. Collective.
+/// checkpoint's own. Collective. Every refusal is bad input (exit code 2).
 pub fn select(
     dir: &Path,
     given: Option<Scene>,
     comm: &Comm,
     limits: &Limits,
     log: &Log,
-) -> Result<(Scene, Restart), Failure> {
+) -> Result<(Scene, Restart), SceneErrors> {
     let source = format!("--restart {}", dir.display());
     let paths = list_agreed(comm, dir).map_err(|e| refused(&source, "", e.to_string()))?;
     if paths.is_empty() {
@@ -74,7 +73,7 @@ pub fn select(
             Ok(s) => s,
             Err(e) => {
                 file.close();
-                return Err(Failure::Invalid(e));
+                return Err(e);
             }
         };
         let scene = given.clone().unwrap_or_else(|| before.clone());
@@ -82,13 +81,13 @@ pub fn select(
             Ok(changes) if changes.is_empty() => {}
             Ok(changes) => {
                 file.close();
-                return Err(Failure::Invalid(SceneErrors {
+                return Err(SceneErrors {
                     source: scene.source.clone(),
                     errors: changes
                         .into_iter()
                         .map(|c| SceneError::new(c.key.clone(), None, c.to_string()))
                         .collect(),
-                }));
+                });
             }
             Err(e) => {
                 file.close();
@@ -145,5 +144,5 @@ pub fn select(
             paths.len()
         ),
     ));
-    Err(Failure::Invalid(SceneErrors { source, errors }))
+    Err(SceneErrors { source, errors })
 }

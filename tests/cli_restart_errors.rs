@@ -156,3 +156,29 @@ fn a_restart_without_a_scene_runs_the_checkpoint_s_scene_and_may_extend_the_end(
         std::fs::remove_dir_all(d).unwrap();
     }
 }
+
+/// A scene without `[time] max_step` (as the default scene): the proposed step may be
+/// infinite at a checkpoint, which is written and restarted from on 2 ranks to the
+/// uninterrupted trajectories byte for byte. (The checkpoint write refused it as non-finite.)
+#[test]
+fn a_run_without_a_step_cap_checkpoints_and_restarts() {
+    let text: String = quiet(&[("time.end", "0.2")])
+        .lines()
+        .filter(|l| !l.starts_with("max_step"))
+        .map(|l| format!("{l}\n"))
+        .collect();
+    let whole = testing::scratch("restart-nocap", &text);
+    let (code, err) = depsim(&whole, &["run", "scene.toml"]);
+    assert_eq!(code, Some(0), "{err}");
+    let cut = testing::scratch("restart-nocap-cut", &text);
+    copy_dir(&whole.join("out"), &cut.join("out"));
+    let cks = depsim::io::checkpoint::list(&cut.join("out")).unwrap();
+    assert!(cks.len() >= 2, "{cks:?}");
+    std::fs::remove_file(&cks[0]).unwrap();
+    let (code, err) = testing::depsim_stderr(2, &cut, &["run", "--restart", "out"]);
+    assert_eq!(code, Some(0), "{err}");
+    assert_eq!(rows(&cut), rows(&whole));
+    for d in [whole, cut] {
+        std::fs::remove_dir_all(d).unwrap();
+    }
+}

@@ -167,7 +167,15 @@ impl Stepper {
     /// Everything the next steps depend on, as named arrays (the evaluation at the current
     /// state is `current`, six values per particle; the rest is `stepper.*`).
     pub fn state(&self) -> Vec<StateArray> {
-        each!(self, s => s.state())
+        let mut arrays = each!(self, s => s.state());
+        for (name, values) in &mut arrays {
+            if name == STEPS {
+                for v in values.iter_mut().filter(|v| **v == f64::INFINITY) {
+                    *v = UNBOUNDED_STEP;
+                }
+            }
+        }
+        arrays
     }
 
     /// Continues from [`Stepper::state`]'s arrays, so that the steps repeat those of the run
@@ -352,11 +360,24 @@ fn evaluations(arrays: &[StateArray], name: &str) -> Result<Vec<Evaluation>, Str
         .ok_or_else(|| format!("checkpoint array `{name}` is not six finite values per particle"))
 }
 
+/// Name of the proposed next step and the last step in [`Stepper::state`].
+const STEPS: &str = "stepper.steps";
+
+/// The proposed step is infinite while the scene sets no `max_step` and no step has been
+/// shortened by the controller; a checkpoint holds finite values only, so [`Stepper::state`]
+/// writes it as `f64::MAX` (no step is that long) and [`steps`] reads it back as infinity.
+const UNBOUNDED_STEP: f64 = f64::MAX;
+
 /// `stepper.steps`: the proposed next step and the last step, s.
 fn steps(arrays: &[StateArray]) -> Result<(f64, f64), String> {
-    match array(arrays, "stepper.steps")? {
+    match array(arrays, STEPS)? {
         [next, last] if next.is_finite() && *next > 0.0 && last.is_finite() && *last >= 0.0 => {
-            Ok((*next, *last))
+            let next = if *next == UNBOUNDED_STEP {
+                f64::INFINITY
+            } else {
+                *next
+            };
+            Ok((next, *last))
         }
         other => Err(format!(
             "checkpoint array `stepper.steps` must hold a positive next step and a last step, got {other:?}"
@@ -594,6 +615,37 @@ mod tests {
             // Rotation bound 0.1 rad at Ω = 2: at least 40 steps over 2 s.
             assert!(n >= 40, "{scheme:?}: {n}");
             assert!((states[0].angle - 4.0).abs() < 1e-9, "{scheme:?}");
+        }
+    }
+
+    /// Without a `max_step` the proposed step is infinite until the controller shortens one:
+    /// the state holds only finite values (a checkpoint refuses others), and a stepper
+    /// restored from it proposes the same infinite step.
+    #[test]
+    fn an_unbounded_proposed_step_is_saved_finite_and_restored_infinite() {
+        let c = StepControl {
+            max_step: f64::INFINITY,
+            min_step: 1e-9,
+            max_displacement: 0.5,
+            max_rotation: 1.0,
+            tolerance: 1e-5,
+        };
+        for scheme in SCHEMES {
+            let mut a = Stepper::new(scheme, c);
+            let states = vec![BodyState {
+                center: [2.0, 0.0],
+                angle: 0.0,
+            }];
+            a.current(&mut Orbit, 0.0, &states).unwrap();
+            assert_eq!(a.next_step(), f64::INFINITY, "{scheme:?}");
+            let saved = a.state();
+            assert!(
+                saved.iter().all(|(_, v)| v.iter().all(|x| x.is_finite())),
+                "{scheme:?}: {saved:?}"
+            );
+            let mut b = Stepper::new(scheme, c);
+            b.restore(&saved).unwrap();
+            assert_eq!(b.next_step(), f64::INFINITY, "{scheme:?}");
         }
     }
 

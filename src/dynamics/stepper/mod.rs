@@ -618,25 +618,37 @@ mod tests {
         }
     }
 
+    /// No step cap, rotation up to 1 rad, tolerance 1e-5 (displacement as the test sets it).
+    fn unbounded() -> StepControl {
+        StepControl {
+            max_step: f64::INFINITY,
+            min_step: 1e-9,
+            max_displacement: f64::INFINITY,
+            max_rotation: 1.0,
+            tolerance: 1e-5,
+        }
+    }
+
+    /// One particle at (2, 0) on its orbit.
+    fn orbit_start() -> Vec<BodyState> {
+        vec![BodyState {
+            center: [2.0, 0.0],
+            angle: 0.0,
+        }]
+    }
+
     /// Without a `max_step` the proposed step is infinite until the controller shortens one:
     /// the state holds only finite values (a checkpoint refuses others), and a stepper
     /// restored from it proposes the same infinite step.
     #[test]
     fn an_unbounded_proposed_step_is_saved_finite_and_restored_infinite() {
         let c = StepControl {
-            max_step: f64::INFINITY,
-            min_step: 1e-9,
             max_displacement: 0.5,
-            max_rotation: 1.0,
-            tolerance: 1e-5,
+            ..unbounded()
         };
         for scheme in SCHEMES {
             let mut a = Stepper::new(scheme, c);
-            let states = vec![BodyState {
-                center: [2.0, 0.0],
-                angle: 0.0,
-            }];
-            a.current(&mut Orbit, 0.0, &states).unwrap();
+            a.current(&mut Orbit, 0.0, &orbit_start()).unwrap();
             assert_eq!(a.next_step(), f64::INFINITY, "{scheme:?}");
             let saved = a.state();
             assert!(
@@ -654,18 +666,12 @@ mod tests {
     #[test]
     fn a_restored_stepper_repeats_the_steps_bit_for_bit() {
         let c = StepControl {
-            max_step: f64::INFINITY,
-            min_step: 1e-9,
             max_displacement: 0.5,
-            max_rotation: 1.0,
-            tolerance: 1e-5,
+            ..unbounded()
         };
         for scheme in SCHEMES {
             let mut a = Stepper::new(scheme, c);
-            let mut states = vec![BodyState {
-                center: [2.0, 0.0],
-                angle: 0.0,
-            }];
+            let mut states = orbit_start();
             let mut t = 0.0;
             for _ in 0..5 {
                 let s = a.step(&mut Orbit, t, &mut states, 10.0).unwrap();

@@ -64,7 +64,7 @@ fn main() {
         let mut solver = HydroSolver::new(&slab, &fluid, opts).unwrap();
         let mut its = 0;
         let t_solve = best(&mut || {
-            solver.set_warm_start(Vec::new());
+            solver.set_warm_start(&[], &[]);
             its = solver
                 .solve(comm, &particles, &loads)
                 .unwrap()

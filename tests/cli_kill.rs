@@ -12,7 +12,7 @@
 //! file open, and every later open of that file name on the machine hung; the second test
 //! plants such a semaphore and checks that a run goes through it.
 
-use depsim::io::checkpoint::{fingerprint, Checkpoint};
+use depsim::io::checkpoint;
 use std::ffi::CString;
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
@@ -140,26 +140,6 @@ fn start(ranks: usize, dir: &Path, n: usize) -> Launch {
     Launch(child)
 }
 
-/// The depsim ranks under `mpirun` (its children), once both have started.
-fn ranks_of(mpirun: &Child, ranks: usize) -> Vec<String> {
-    let t0 = Instant::now();
-    loop {
-        let out = Command::new("pgrep")
-            .args(["-P", &mpirun.id().to_string(), "depsim"])
-            .output()
-            .expect("pgrep (procps)");
-        let pids: Vec<String> = String::from_utf8_lossy(&out.stdout)
-            .lines()
-            .map(str::to_string)
-            .collect();
-        if pids.len() == ranks {
-            return pids;
-        }
-        assert!(t0.elapsed() < Duration::from_secs(60), "ranks not started");
-        std::thread::sleep(Duration::from_millis(5));
-    }
-}
-
 /// Waits for `moment` of the run launched at `launched`; returns false if it ended first.
 fn wait_for(child: &mut Child, out: &Path, moment: Moment, launched: SystemTime) -> bool {
     let (after, tmp) = match moment {
@@ -232,14 +212,15 @@ fn cut_short(out: &Path, t: SystemTime) -> Vec<String> {
 
 /// Steps of the checkpoints in `out`, each read back whole (for this scene).
 fn checkpoints(out: &Path) -> Vec<u64> {
-    let scene = fingerprint(&scene());
+    let scene = scene();
     let mut steps: Vec<u64> = names(out)
         .iter()
         .filter(|n| n.starts_with("checkpoint_") && n.ends_with(".bin"))
         .map(|n| {
-            let ck = Checkpoint::read(&out.join(n), &scene)
+            let header = checkpoint::verify_file(&out.join(n))
                 .unwrap_or_else(|e| panic!("a kill spoilt a checkpoint: {e}"));
-            ck.header.step
+            assert_eq!(header.scene, scene);
+            header.step
         })
         .collect();
     steps.sort_unstable();
@@ -259,8 +240,9 @@ fn killed_and_restarted(ranks: usize, moments: &[Moment], reference: &Path) {
         let before = checkpoints(&out);
         let launched = SystemTime::now();
         let mut child = start(ranks, &dir, n);
-        let pids = if ranks > 1 {
-            ranks_of(&child.0, ranks)
+        let pids: Vec<String> = if ranks > 1 {
+            let pids = testing::rank_pids(&child.0, ranks);
+            pids.iter().map(u32::to_string).collect()
         } else {
             Vec::new()
         };

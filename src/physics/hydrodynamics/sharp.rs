@@ -564,6 +564,7 @@ impl HydroSolver {
         }
         .finish(h, mu, fs, t0);
         self.warm = warm;
+        self.warm_markers = nc;
         Ok(sol)
     }
 }

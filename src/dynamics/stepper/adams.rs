@@ -27,7 +27,7 @@
 //! one here, two for Heun, three for Bogacki–Shampine 3(2) with FSAL.
 
 use super::{
-    advance, array, bound, error_norm, evaluations, flatten_evaluations, overshoot, steps, toward,
+    advance, array, error_norm, evaluations, first_trial, flatten_evaluations, overshoot, steps,
     BodyState, Evaluation, RateModel, StateArray, Step, StepControl, StepError, Trials,
 };
 
@@ -60,7 +60,7 @@ fn extrapolate(a: &[Evaluation], b: &[Evaluation], c: f64) -> Vec<Evaluation> {
 }
 
 /// Attempts to shrink a step onto the displacement and rotation bounds before it is
-/// evaluated (each shrink is a fraction of a percent beyond the bound, so a few suffice).
+/// evaluated (each shrink is a fraction of a percent beyond the so a few suffice).
 const BOUND_SHRINKS: usize = 8;
 
 impl Adams {
@@ -197,14 +197,7 @@ impl Adams {
             .current(model, time, states)
             .map_err(StepError::Model)?
             .to_vec();
-        if limit.is_nan() || limit <= 0.0 {
-            return Err(StepError::StepTooSmall { time, dt: limit });
-        }
-        let dt = self
-            .dt
-            .min(bound(&self.control, model, &f0))
-            .min(model.step_limit());
-        let mut dt = toward(dt, limit, true);
+        let mut dt = first_trial(&self.control, self.dt, model, &f0, time, limit, true)?;
         let mut trials = Trials::new();
         loop {
             if dt < self.control.min_step && dt < limit {
@@ -263,7 +256,7 @@ impl Adams {
             if err <= self.control.tolerance {
                 // PI control after an AB2 step (Gustafsson; Hairer & Wanner II, §IV.2): the
                 // last ratio damps the step-size oscillation that the elementary controller
-                // keeps up where the stability bound, not accuracy, sets the step (a pair
+                // keeps up where the stability not accuracy, sets the step (a pair
                 // pressed together by the repulsion).
                 let factor = if self.previous.is_some() && self.last_ratio > 0.0 && err > 0.0 {
                     (0.9 * ratio.powf(-0.7 * exponent) * self.last_ratio.powf(0.4 * exponent))

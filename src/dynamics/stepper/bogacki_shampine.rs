@@ -16,7 +16,7 @@
 //! "bogacki-shampine"`, measured against the others in docs/dynamics.md.
 
 use super::{
-    advance, bound, error_norm, evaluations, flatten_evaluations, overshoot, steps, toward,
+    advance, error_norm, evaluations, first_trial, flatten_evaluations, overshoot, steps,
     BodyState, Evaluation, RateModel, StateArray, Step, StepControl, StepError, Trials,
 };
 
@@ -132,14 +132,7 @@ impl BogackiShampine {
             .current(model, time, states)
             .map_err(StepError::Model)?
             .to_vec();
-        if limit.is_nan() || limit <= 0.0 {
-            return Err(StepError::StepTooSmall { time, dt: limit });
-        }
-        let dt = self
-            .dt
-            .min(bound(&self.control, model, &k1))
-            .min(model.step_limit());
-        let mut dt = toward(dt, limit, false);
+        let mut dt = first_trial(&self.control, self.dt, model, &k1, time, limit, false)?;
         let mut trials = Trials::new();
         loop {
             if dt < self.control.min_step && dt < limit {

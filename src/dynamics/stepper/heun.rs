@@ -12,7 +12,7 @@
 //! [`super::Adams`]; it is kept as `[time] scheme = "heun"` for comparison.
 
 use super::{
-    advance, bound, error_norm, evaluations, flatten_evaluations, steps, toward, BodyState,
+    advance, error_norm, evaluations, first_trial, flatten_evaluations, steps, BodyState,
     Evaluation, RateModel, StateArray, Step, StepControl, StepError, Trials,
 };
 
@@ -84,14 +84,7 @@ impl Heun {
             .current(model, time, states)
             .map_err(StepError::Model)?
             .to_vec();
-        if limit.is_nan() || limit <= 0.0 {
-            return Err(StepError::StepTooSmall { time, dt: limit });
-        }
-        let dt = self
-            .dt
-            .min(bound(&self.control, model, &k1))
-            .min(model.step_limit());
-        let mut dt = toward(dt, limit, false);
+        let mut dt = first_trial(&self.control, self.dt, model, &k1, time, limit, false)?;
         let mut trials = Trials::new();
         loop {
             if dt < self.control.min_step && dt < limit {

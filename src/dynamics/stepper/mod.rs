@@ -228,6 +228,27 @@ impl<E> Trials<E> {
     }
 }
 
+/// The first trial step of a step from rates `f0`: the scheme's proposal `proposed` within
+/// the displacement and rotation bounds and the model's limit, then fitted to the stop
+/// `limit` away ([`toward`]); an empty or non-number `limit` is an error.
+fn first_trial<M: RateModel>(
+    control: &StepControl,
+    proposed: f64,
+    model: &M,
+    f0: &[Evaluation],
+    time: f64,
+    limit: f64,
+    split: bool,
+) -> Result<f64, StepError<M::Error>> {
+    if limit.is_nan() || limit <= 0.0 {
+        return Err(StepError::StepTooSmall { time, dt: limit });
+    }
+    let dt = proposed
+        .min(bound(control, model, f0))
+        .min(model.step_limit());
+    Ok(toward(dt, limit, split))
+}
+
 /// `states` advanced by `dt` at the constant `rates`.
 fn advance(states: &[BodyState], rates: &[Evaluation], dt: f64) -> Vec<BodyState> {
     states

@@ -99,7 +99,7 @@ tmp="$out.tmp"
     echo "## Case 2c to t = $end2c s at 256², one rank"
     echo
     scene2c 256 "$end2c" "$work/c2" > "$work/c2.toml"
-    read -r wall user rss <<< "$(timed "$work/c2.log" "$depsim" run "$work/c2.toml")"
+    read -r wall user rss <<< "$(timed "$work/c2.log" "$depsim" run --verbose "$work/c2.toml")"
     echo "\`depsim run\` of \`inputs/paper/2c.toml\` with its HDF5 and PNG output every 0.1 s and no checkpoints:"
     echo
     echo "| wall s | user s | peak MiB | steps and evaluations | pair |"
@@ -152,7 +152,7 @@ tmp="$out.tmp"
     echo "| outputs | wall s | bytes written | files | output phase |"
     echo "|---|---|---|---|---|"
     scene2c 256 "$end2c" "$work/lean" "fields = false" "png = false" > "$work/lean.toml"
-    read -r wall user rss <<< "$(timed "$work/lean.log" "$depsim" run "$work/lean.toml")"
+    read -r wall user rss <<< "$(timed "$work/lean.log" "$depsim" run --verbose "$work/lean.toml")"
     for v in "scene's:c2:$(sed -n 's/^TIME \([0-9.]*\).*/\1/p' "$work/c2.log")" "off:lean:$wall"; do
         IFS=: read -r label dir secs <<< "$v"
         phase=$(grep 'run total' "$work/$dir.log" | sed -n 's/.*output \([0-9.]* s ([0-9]*%)\).*/\1/p')
@@ -166,7 +166,7 @@ tmp="$out.tmp"
     for m in stokes navier-stokes; do
         scene2c 256 0.2 "$work/ck_$m" "fields = false" "png = false" "checkpoint_every = 0.1" |
             sed "s/^model = .*/model = \"$m\"/" > "$work/ck_$m.toml"
-        "$depsim" run "$work/ck_$m.toml" > "$work/ck_$m.log" 2>&1
+        "$depsim" run --verbose "$work/ck_$m.toml" > "$work/ck_$m.log" 2>&1
         bytes=$(stat -c %s "$(ls "$work/ck_$m"/checkpoint_*.bin | tail -n 1)")
         echo "| $m | $bytes | $(grep 'run total' "$work/ck_$m.log" | sed 's/^\[[^]]*\] run total, //; s/; communication.*//') |"
     done

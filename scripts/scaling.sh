@@ -63,7 +63,7 @@ for n in $cells; do
         vel=$(launch "$p" "$depsim" velocities "$scene" --json 2>/dev/null |
             sed -n 's/.*"wall_time_seconds": *\([0-9.e+-]*\).*/\1/p')
         start=$(date +%s.%N)
-        launch "$p" "$depsim" run "$scene" > "$work/log" 2>&1
+        launch "$p" "$depsim" run --verbose "$scene" > "$work/log" 2>&1
         stop=$(date +%s.%N)
         total=$(grep "run total" "$work/log")
         wall=$(echo "$start $stop" | awk '{printf "%.2f", $2 - $1}')

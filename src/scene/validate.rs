@@ -234,11 +234,15 @@ fn fluid(c: &mut Checker, f: Option<&RawFluid>) -> Option<FluidParams> {
     )
 }
 
-/// `[fluid] coupling`, the interface method by default.
+/// `[fluid] coupling`, the multiblob method by default: the interface method is far more
+/// accurate (docs/hydrodynamics.md §11) but, measured, its constraint solve stalls at a 1e-6
+/// residual for particles of 3.4 cells radius (16 circles, 256² of a 300 µm box) and costs
+/// 7.8x the multiblob's per evaluation on inputs/examples/chains_256.toml (113 against 40
+/// constraint iterations), so it is chosen by the scene until both are mended.
 fn coupling(f: Option<&RawFluid>) -> HydroMethod {
     match f.and_then(|f| f.coupling) {
-        Some(RawCoupling::Multiblob) => HydroMethod::Multiblob,
-        Some(RawCoupling::Interface) | None => HydroMethod::Interface,
+        Some(RawCoupling::Interface) => HydroMethod::Interface,
+        Some(RawCoupling::Multiblob) | None => HydroMethod::Multiblob,
     }
 }
 

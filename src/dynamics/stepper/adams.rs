@@ -27,8 +27,8 @@
 //! one here, two for Heun, three for Bogacki–Shampine 3(2) with FSAL.
 
 use super::{
-    advance, array, error_norm, evaluations, first_trial, flatten_evaluations, overshoot, steps,
-    BodyState, Evaluation, RateModel, StateArray, Step, StepControl, StepError, Trials,
+    advance, array, cached, error_norm, evaluations, first_trial, flatten_evaluations, overshoot,
+    steps, BodyState, Evaluation, RateModel, StateArray, Step, StepControl, StepError, Trials,
 };
 
 #[derive(Debug, Clone)]
@@ -132,11 +132,7 @@ impl Adams {
         time: f64,
         states: &[BodyState],
     ) -> Result<&[Evaluation], M::Error> {
-        if self.current.is_none() {
-            self.current = Some(model.evaluate(time, states)?);
-            model.settle(time);
-        }
-        Ok(self.current.as_deref().unwrap())
+        cached(&mut self.current, model, time, states)
     }
 
     /// The predicted state after `dt`, from the history.

@@ -16,7 +16,7 @@
 //! "bogacki-shampine"`, measured against the others in docs/dynamics.md.
 
 use super::{
-    advance, error_norm, evaluations, first_trial, flatten_evaluations, overshoot, steps,
+    advance, cached, error_norm, first_trial, one_step_state, overshoot, restore_one_step,
     BodyState, Evaluation, RateModel, StateArray, Step, StepControl, StepError, Trials,
 };
 
@@ -71,18 +71,11 @@ impl BogackiShampine {
     }
 
     pub fn state(&self) -> Vec<StateArray> {
-        vec![
-            (
-                "current".into(),
-                flatten_evaluations(self.current.as_deref().unwrap_or_default()),
-            ),
-            ("stepper.steps".into(), vec![self.dt, 0.0]),
-        ]
+        one_step_state(&self.current, self.dt)
     }
 
     pub fn restore(&mut self, arrays: &[StateArray]) -> Result<(), String> {
-        let current = evaluations(arrays, "current")?;
-        let (next, _) = steps(arrays)?;
+        let (current, next) = restore_one_step(arrays)?;
         self.current = Some(current);
         self.dt = next;
         Ok(())
@@ -94,11 +87,7 @@ impl BogackiShampine {
         time: f64,
         states: &[BodyState],
     ) -> Result<&[Evaluation], M::Error> {
-        if self.current.is_none() {
-            self.current = Some(model.evaluate(time, states)?);
-            model.settle(time);
-        }
-        Ok(self.current.as_deref().unwrap())
+        cached(&mut self.current, model, time, states)
     }
 
     /// The stages of a step of `dt`.

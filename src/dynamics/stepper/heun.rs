@@ -12,7 +12,7 @@
 //! [`super::Adams`]; it is kept as `[time] scheme = "heun"` for comparison.
 
 use super::{
-    advance, error_norm, evaluations, first_trial, flatten_evaluations, steps, BodyState,
+    advance, cached, error_norm, first_trial, one_step_state, restore_one_step, BodyState,
     Evaluation, RateModel, StateArray, Step, StepControl, StepError, Trials,
 };
 
@@ -41,18 +41,11 @@ impl Heun {
 
     /// `current` (the next step's first stage) and `stepper.steps` (next step, 0).
     pub fn state(&self) -> Vec<StateArray> {
-        vec![
-            (
-                "current".into(),
-                flatten_evaluations(self.current.as_deref().unwrap_or_default()),
-            ),
-            ("stepper.steps".into(), vec![self.dt, 0.0]),
-        ]
+        one_step_state(&self.current, self.dt)
     }
 
     pub fn restore(&mut self, arrays: &[StateArray]) -> Result<(), String> {
-        let current = evaluations(arrays, "current")?;
-        let (next, _) = steps(arrays)?;
+        let (current, next) = restore_one_step(arrays)?;
         self.current = Some(current);
         self.dt = next;
         Ok(())
@@ -65,11 +58,7 @@ impl Heun {
         time: f64,
         states: &[BodyState],
     ) -> Result<&[Evaluation], M::Error> {
-        if self.current.is_none() {
-            self.current = Some(model.evaluate(time, states)?);
-            model.settle(time);
-        }
-        Ok(self.current.as_deref().unwrap())
+        cached(&mut self.current, model, time, states)
     }
 
     /// Takes one accepted step of at most `limit` (e.g. up to the next output time).

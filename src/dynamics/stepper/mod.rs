@@ -249,6 +249,40 @@ fn first_trial<M: RateModel>(
     Ok(toward(dt, limit, split))
 }
 
+/// The evaluation at the current state from `cache`, made (and settled) once if absent: the
+/// accepted step's own, or the first evaluation of the run.
+fn cached<'a, M: RateModel>(
+    cache: &'a mut Option<Vec<Evaluation>>,
+    model: &mut M,
+    time: f64,
+    states: &[BodyState],
+) -> Result<&'a [Evaluation], M::Error> {
+    if cache.is_none() {
+        *cache = Some(model.evaluate(time, states)?);
+        model.settle(time);
+    }
+    Ok(cache.as_deref().unwrap())
+}
+
+/// The state of a one-step scheme (Heun, Bogacki–Shampine): `current` and `stepper.steps`
+/// (the proposed next step, 0).
+fn one_step_state(current: &Option<Vec<Evaluation>>, dt: f64) -> Vec<StateArray> {
+    vec![
+        (
+            "current".into(),
+            flatten_evaluations(current.as_deref().unwrap_or_default()),
+        ),
+        ("stepper.steps".into(), vec![dt, 0.0]),
+    ]
+}
+
+/// The inverse of [`one_step_state`]: the current evaluation and the proposed next step.
+fn restore_one_step(arrays: &[StateArray]) -> Result<(Vec<Evaluation>, f64), String> {
+    let current = evaluations(arrays, "current")?;
+    let (next, _) = steps(arrays)?;
+    Ok((current, next))
+}
+
 /// `states` advanced by `dt` at the constant `rates`.
 fn advance(states: &[BodyState], rates: &[Evaluation], dt: f64) -> Vec<BodyState> {
     states

@@ -128,6 +128,8 @@ fn main() {
                 let e = ex.e_inside();
                 ep = ep.max((m.field_particle[0] - e[0]).hypot(m.field_particle[1] - e[1]));
             }
+            // Each rank holds the records of its own markers.
+            let (ef, ep) = (comm.max(ef), comm.max(ep));
             rows.push(Row {
                 cells: n,
                 phi_err,

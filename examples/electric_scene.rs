@@ -3,12 +3,20 @@
 //! apart along 45° about the box centre), or a dissimilar ellipse + circle pair.
 //!
 //! `electric_scene [CELLS] [2c|ellipse]` prints the JSON force report and, per particle,
-//! the bit patterns of force and torque (for the 1 vs N ranks comparison).
+//! the bit patterns of force and torque (for the 1 vs N ranks comparison), and per rank the
+//! bytes it sent: `traffic RANK RESIDUAL_BYTES RESIDUALS EXPAND_BYTES EXPANSIONS FORCE_BYTES
+//! SOLVE_BYTES` (the particles' part,
+//! [`depsim::physics::electrostatics::InterfaceTraffic`]: interface residuals and jump
+//! expansions with how often each ran; the force sums; everything the solve sent).
+//! `ELECTRIC_RADII=a,b` (µm) changes the two radii; `ELECTRIC_MOVE=dx` (µm) reports instead a
+//! second, warm-started solve after every particle moved by dx along x.
 
 use decomposition::Environment;
 use depsim::geometry::{Circle, Ellipse, Pose, Shape};
 use depsim::grid::{Grid, SlabGrid};
-use depsim::physics::electrostatics::{solve_forces, ElectricOptions, ForcesReport};
+use depsim::physics::electrostatics::{
+    solve_forces, ElectricOptions, ElectricSolver, ForcesReport,
+};
 use depsim::physics::{ElectricParams, FluidParams, Particle};
 use std::sync::Arc;
 
@@ -29,10 +37,34 @@ fn main() {
     let part = |shape: Arc<dyn Shape>, center, angle, sigma| {
         Particle::new(shape, Pose::new(center, angle), sigma)
     };
+    let radii: Vec<f64> = std::env::var("ELECTRIC_RADII")
+        .map(|v| {
+            v.split(',')
+                .map(|r| r.parse().expect("ELECTRIC_RADII"))
+                .collect()
+        })
+        .unwrap_or_else(|_| vec![9.0, 4.5]);
     let particles = match scene {
         "2c" => vec![
-            part(Arc::new(Circle::new(9.0 * um)), c1, 0.0, 1e-5),
-            part(Arc::new(Circle::new(4.5 * um)), c2, 0.0, 1e-5),
+            part(Arc::new(Circle::new(radii[0] * um)), c1, 0.0, 1e-5),
+            part(Arc::new(Circle::new(radii[1] * um)), c2, 0.0, 1e-5),
+        ],
+        // One particle in the middle of each half and a small one on the centre line
+        // (cut by the slab edge on 2 ranks).
+        "halves" => vec![
+            part(
+                Arc::new(Circle::new(radii[0] * um)),
+                [0.25 * w, 0.3 * w],
+                0.0,
+                1e-5,
+            ),
+            part(
+                Arc::new(Circle::new(radii[0] * um)),
+                [0.75 * w, 0.7 * w],
+                0.0,
+                1e-3,
+            ),
+            part(Arc::new(Circle::new(radii[1] * um)), c, 0.0, 1e-5),
         ],
         "ellipse" => vec![
             part(Arc::new(Ellipse::new(9.0 * um, 4.5 * um)), c1, 0.3, 1e-3),
@@ -51,8 +83,42 @@ fn main() {
     if let Ok(v) = std::env::var("ELECTRIC_CONTROL_SPACING") {
         opts.control_spacing = v.parse().expect("ELECTRIC_CONTROL_SPACING");
     }
-    let sol =
-        solve_forces(&slab, comm, &electric, &fluid, &particles, opts).expect("electric solve");
+    comm.reset_times();
+    let sol = match std::env::var("ELECTRIC_MOVE") {
+        // A warm-started second solve after every particle moved by dx (µm) along x.
+        Ok(dx) => {
+            let dx: f64 = dx.parse().expect("ELECTRIC_MOVE");
+            let mut solver =
+                ElectricSolver::new(&slab, comm, &electric, &fluid, opts).expect("electric solver");
+            solver
+                .solve(comm, &fluid, &electric, &particles)
+                .expect("electric solve");
+            let mut moved = particles.clone();
+            for p in &mut moved {
+                p.body.pose.center[0] += dx * um;
+            }
+            comm.reset_times();
+            solver
+                .solve(comm, &fluid, &electric, &moved)
+                .expect("warm electric solve")
+        }
+        Err(_) => {
+            solve_forces(&slab, comm, &electric, &fluid, &particles, opts).expect("electric solve")
+        }
+    };
+    let t = sol.interface_traffic;
+    let traffic = comm.gather_u64_to(
+        0,
+        &[
+            t.residual_bytes,
+            t.residuals,
+            t.expand_bytes,
+            t.expansions,
+            sol.force_bytes,
+            comm.times().bytes_sent,
+        ],
+    );
+    let markers = depsim::physics::electrostatics::mst::gather_records(comm, &sol.markers);
     let mut report = ForcesReport::new(&grid, &sol);
     report.wall_time_seconds = 0.0;
     let phi_sum = comm.ordered_sum(&sol.potential.column_sums(|v, _, _| v));
@@ -69,8 +135,12 @@ fn main() {
             );
         }
         println!("bits phi {:016x}", phi_sum.to_bits());
+        for (r, t) in traffic.chunks_exact(6).enumerate() {
+            let t: Vec<String> = t.iter().map(|v| v.to_string()).collect();
+            println!("traffic {r} {}", t.join(" "));
+        }
         if std::env::var("ELECTRIC_MARKERS").is_ok() {
-            for m in &sol.markers {
+            for m in &markers {
                 println!(
                     "marker {} {} {:e} {:e} {:e} {:e}",
                     m.particle,

@@ -106,7 +106,7 @@ fn interface_measures(
         let g = side.eval(u, 0.0, 0.0);
         es = es.max((g[1] + e[0]).hypot(g[2] + e[1]));
     }
-    let (surf, _) = mst::surface_forces(comm, geo, u, q, particles, 1.0);
+    let (surf, _) = mst::surface_forces(comm, geo, u, &qs, &dq, particles, 1.0);
     let delta = [mst::contour_offset(0, particles, grid.width, grid.height)];
     let cont = mst::contour_forces(comm, geo, u, particles, 1.0, grid.h, grid.nx, &delta);
     // Net current through the same contour, ∮ ∂φ/∂n ds (zero: no charge on the particle).
@@ -210,7 +210,8 @@ fn main() {
                 .expect("layout");
             let particles = circle(&ex, sp, 0.0);
             let moved = circle(&ex, sp, 0.1 * grid.h);
-            let geo = InterfaceGeometry::new(&slab, &layout, &particles, 1.0).expect("geometry");
+            let geo =
+                InterfaceGeometry::new(comm, &slab, &layout, &particles, 1.0).expect("geometry");
             let phi_error = |u: &Field| {
                 let mut e = 0.0f64;
                 for i in 0..n as isize {

@@ -183,8 +183,18 @@ fn main() {
         .filter(|p| p.extension().is_some_and(|x| x == "toml"))
         .collect();
     cases.sort();
-    let _ = std::fs::remove_dir_all(pictures);
+    // Only the pictures this writes are replaced: the directory also holds hand-run studies
+    // in subdirectories (docs/reproduction/longer/), which a regeneration must keep.
     std::fs::create_dir_all(pictures).expect("pictures directory");
+    for old in std::fs::read_dir(pictures)
+        .expect("pictures directory")
+        .flatten()
+    {
+        let path = old.path();
+        if path.is_file() && path.extension().is_some_and(|x| x == "png") {
+            let _ = std::fs::remove_file(path);
+        }
+    }
     let rows: Vec<Row> = cases
         .iter()
         .map(|p| {

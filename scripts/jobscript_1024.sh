@@ -12,16 +12,15 @@
 # 768 columns (at most 153 ranks). 16 ranks own 48 columns each. Results are bitwise the same
 # for any rank count, so choose it for speed only.
 #
-# Expected cost (docs/performance.md, "A 1024-particle run on a cluster", from costs measured
-# on a 2-core machine):
-#   memory  ≈ 591 bytes per owned cell + ≈ 33 MiB per rank: 591 B × 768² / 16 + 33 MiB
-#           ≈ 55 MiB per rank, ≈ 0.9 GiB in all at 16 ranks (one rank: ≈ 0.3 GiB, measured);
-#   time    one cold coupled evaluation (electric solve + rigid-body Stokes solve) of this scene
-#           costs 11.2 s on one rank (5.0 times the 256-particle scene: cost grows about
-#           linearly in cells and particles); the 256-particle run needed 388 evaluations for
-#           3 s, so ≈ 450 here: ≈ 80 core-minutes, 7–15 minutes on 16 ranks at an assumed
-#           35–75% parallel efficiency (2 ranks measured 70–92%). The limit below leaves a
-#           factor of 4 on the slower figure.
+# Expected cost, from this scene run to t = 1 s on 2 ranks of a 2-core machine (docs/performance.md,
+# "The 1024-particle chain assembly", hand-run 2026-12-22):
+#   memory  measured 240 MiB per rank on 2 ranks (peak RSS; `depsim check --ranks 2` estimates
+#           277 MiB); ≈ 591 bytes per owned cell + ≈ 33 MiB per rank + the particles' share:
+#           591 B × 768² / 16 + 33 MiB ≈ 55 MiB per rank at 16 ranks;
+#   time    79 coupled evaluations for the first second, 5.9 CPU-seconds per rank per evaluation
+#           on 2 ranks: about 240 evaluations to 3 s, ≈ 2 800 CPU-seconds ≈ 47 core-minutes,
+#           3–6 minutes on 16 ranks at an assumed 35–75% parallel efficiency. The limit below
+#           leaves a factor of 10 on the slower figure.
 #
 #SBATCH --job-name=depsim-chains-1024
 #SBATCH --ntasks=16

@@ -56,7 +56,8 @@ for n in $cells; do
         [ "$p" -gt "$cores" ] && mark=" (oversubscribed)"
         if $memory; then
             launch "$p" /usr/bin/time -f "RSS_KB %M" "$depsim" run "$scene" > "$work/log" 2>&1
-            rss=$(grep RSS_KB "$work/log" | awk '{printf "%s%.0f", sep, $2/1024; sep=", "}')
+            # The ranks' outputs interleave, so a time line may follow other text on its line.
+            rss=$(grep -o 'RSS_KB [0-9]*' "$work/log" | awk '{printf "%s%.0f", sep, $2/1024; sep=", "}')
             echo "| ${n}² | $p$mark | $rss |"
             continue
         fi

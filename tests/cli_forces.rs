@@ -7,10 +7,13 @@ use testing::Bounded;
 use std::path::Path;
 
 /// Two equal circles mirror-symmetric about x = W/2 on a horizontal line: the forces are
-/// mirror images (F1x = −F2x, F1y = F2y).
+/// mirror images (F1x = −F2x, F1y = F2y), to the interface residual of 1e-7 set here (at the
+/// default 1e-5 the mirror images differ by 1.3e-5 of the force).
 const SCENE: &str = r#"
 [domain]
 cells = [128, 128]
+[solver]
+electric_tolerance = 1e-7
 [[particles]]
 shape = "circle"
 radius = 9.0

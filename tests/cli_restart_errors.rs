@@ -53,7 +53,7 @@ fn changes_to_physics_are_refused_and_nothing_is_touched() {
     for (keys, named) in [
         (vec![("time.max_step", "0.025")], "time.max_step: 0.05 in the checkpoint's scene, 0.025 in this one"),
         (vec![("domain.cells", "[128, 128]")], "domain.cells: [96, 96] in the checkpoint's scene, [128, 128] in this one"),
-        (vec![("solver.fluid_tolerance", "1e-6")], "solver.fluid_tolerance: absent (the default) in the checkpoint's scene, 1e-6 in this one"),
+        (vec![("solver.fluid_tolerance", "1e-7")], "solver.fluid_tolerance: absent (the default) in the checkpoint's scene, 1e-7 in this one"),
         (vec![("fluid.conductivity", "2e-4")], "fluid.conductivity"),
     ] {
         std::fs::write(dir.join("other.toml"), quiet(&[("time.end", "0.15")].into_iter().chain(keys).collect::<Vec<_>>())).unwrap();

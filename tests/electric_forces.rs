@@ -343,8 +343,10 @@ fn warm_state_round_trip(comm: &Comm) {
     b[1].body.pose.center[0] += 0.3e-6;
     let mut s1 = ElectricSolver::new(&slab, comm, &el, &fl, ElectricOptions::default()).unwrap();
     s1.solve(comm, &fl, &el, &a).unwrap();
-    let (c, q, u) = s1.warm_state().unwrap();
-    let (c, q) = (c.to_vec(), q.to_vec());
+    let w = s1.warm_state().unwrap();
+    // One rank owns every control point, in global order.
+    assert!(w.ids.iter().enumerate().all(|(i, &id)| id == i as u64));
+    let (c, q, u) = (w.counts.to_vec(), w.q.to_vec(), w.potential);
     // Only the owned points travel (a checkpoint holds no ghosts).
     let mut u_owned = decomposition::Field::zeros(u.layout().clone());
     u_owned.set_owned_values(&u.owned_values());

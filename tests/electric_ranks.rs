@@ -3,9 +3,13 @@
 
 use testing::Bounded;
 
-fn run(ranks: usize, args: &[&str]) -> Vec<String> {
-    let out = testing::mpirun(ranks, &testing::example("electric_scene"))
-        .args(args)
+fn run(ranks: usize, args: &[&str], moved: Option<&str>) -> Vec<String> {
+    let mut cmd = testing::mpirun(ranks, &testing::example("electric_scene"));
+    cmd.args(args);
+    if let Some(dx) = moved {
+        cmd.env("ELECTRIC_MOVE", dx);
+    }
+    let out = cmd
         .bounded_output()
         .expect("mpirun must be installed to run the decomposition tests");
     assert!(
@@ -23,14 +27,23 @@ fn run(ranks: usize, args: &[&str]) -> Vec<String> {
 
 #[test]
 fn forces_are_bitwise_identical_on_1_2_3_ranks() {
-    for args in [["96", "ellipse"], ["64", "2c"]] {
-        let one = run(1, &args);
-        assert_eq!(one.len(), 4, "{one:?}");
+    // `halves`: three particles, one cut by the slab edge on 2 ranks, two inside slabs; moved
+    // by −2 µm after a first solve, the edge particle's centre and some of its control points
+    // change slab, so the warm start is handed to new owners.
+    for (args, n, moved) in [
+        (["96", "ellipse"], 2, None),
+        (["64", "2c"], 2, None),
+        (["128", "halves"], 3, None),
+        (["128", "halves"], 3, Some("-2")),
+    ] {
+        let one = run(1, &args, moved);
+        // The JSON report, a line per particle and the potential's sum.
+        assert_eq!(one.len(), n + 2, "{one:?}");
         for p in [2, 3] {
             assert_eq!(
-                run(p, &args),
+                run(p, &args, moved),
                 one,
-                "{p} ranks differ from 1 rank for {args:?}"
+                "{p} ranks differ from 1 rank for {args:?}, moved {moved:?}"
             );
         }
     }

@@ -23,10 +23,12 @@ fn spreading_is_the_adjoint_of_interpolation() {
             [((t * 7.31) % 32.0 - 1.5) * h, (0.2 + (t * 3.77) % 15.6) * h]
         })
         .collect();
-    let cloud = MarkerCloud::new(&slab, pos.clone());
+    // Each rank holds the markers it owns.
+    let (cloud, owned) = MarkerCloud::owned_of(&slab, &pos);
     let forces: Vec<[f64; 2]> = (0..40)
         .map(|m| [((m * 13) % 7) as f64 - 3.0, ((m * 5) % 11) as f64 - 5.0])
         .collect();
+    let local_forces: Vec<[f64; 2]> = owned.iter().map(|&m| forces[m]).collect();
     let mut u = Field::from_fn(lu.clone(), |i, j| ((i * 3 + j * 7) % 13) as f64 - 6.0);
     let mut v = Field::from_fn(lv.clone(), |i, j| {
         if j == 0 || j == 16 {
@@ -38,12 +40,13 @@ fn spreading_is_the_adjoint_of_interpolation() {
     let (u0, v0) = (u.clone(), v.clone());
     let vel = cloud.interpolate(comm, &mut u, &mut v);
     let (mut fu, mut fv) = (Field::zeros(lu), Field::zeros(lv));
-    cloud.spread(comm, &forces, &mut fu, &mut fv);
-    let lhs: f64 = vel
+    cloud.spread(comm, &local_forces, &mut fu, &mut fv);
+    let products: Vec<f64> = vel
         .iter()
-        .zip(&forces)
+        .zip(&local_forces)
         .map(|(a, f)| a[0] * f[0] + a[1] * f[1])
-        .sum();
+        .collect();
+    let lhs = comm.exact_sum(&products);
     let dot = |a: &Field, b: &Field| {
         let parts = a.column_sums(|x, i, j| x * b[(i as isize, j as isize)]);
         comm.ordered_sum(&parts)
@@ -63,8 +66,9 @@ fn spreading_is_the_adjoint_of_interpolation() {
     assert!((lhs - rhs).abs() <= bound, "{lhs} vs {rhs}");
 
     // Away from the walls the spread force sums to the marker force.
-    let inner = MarkerCloud::new(&slab, vec![[10.3 * h, 7.6 * h]]);
-    inner.spread(comm, &[[1.5, -0.5]], &mut fu, &mut fv);
+    let (inner, held) = MarkerCloud::owned_of(&slab, &[[10.3 * h, 7.6 * h]]);
+    let one = vec![[1.5, -0.5]; held.len()];
+    inner.spread(comm, &one, &mut fu, &mut fv);
     let total = [
         dot(&fu, &Field::from_fn(fu.layout().clone(), |_, _| 1.0)),
         dot(&fv, &Field::from_fn(fv.layout().clone(), |_, _| 1.0)),
@@ -77,7 +81,10 @@ fn spreading_is_the_adjoint_of_interpolation() {
     // Interpolation reproduces a field linear in x exactly (the kernel's first moment).
     let mut lin = Field::from_fn(fu.layout().clone(), |i, _| 2.0 + 0.25 * i as f64);
     let mut zero = Field::zeros(fv.layout().clone());
-    let p = MarkerCloud::new(&slab, vec![[12.37 * h, 8.1 * h]]);
-    let got = p.interpolate(comm, &mut lin, &mut zero)[0][0];
-    assert!((got - (2.0 + 0.25 * 12.37)).abs() < 1e-13, "{got}");
+    let (p, held) = MarkerCloud::owned_of(&slab, &[[12.37 * h, 8.1 * h]]);
+    let got = p.interpolate(comm, &mut lin, &mut zero);
+    assert_eq!(got.len(), held.len());
+    for g in got {
+        assert!((g[0] - (2.0 + 0.25 * 12.37)).abs() < 1e-13, "{g:?}");
+    }
 }

@@ -94,8 +94,10 @@ fn check(comm: &decomposition::Comm, method: HydroMethod, refine: usize) -> f64 
     );
     assert!(warm.iterations < cold.iterations);
     // A saved warm start restored into a fresh solver reproduces the warm solve bitwise.
-    let (markers, bodies) = solver.warm_start();
-    let (markers, bodies) = (markers.to_vec(), bodies.to_vec());
+    // One rank: its runs cover every marker.
+    let saved = solver.warm_start(comm).expect("a warm start after a solve");
+    let (markers, bodies) = (saved.lambda(), saved.bodies.clone());
+    assert_eq!(markers.len(), 2 * saved.markers);
     assert_eq!(bodies.len(), 3 * particles.len());
     let again = solver.solve(comm, &particles, &loads).unwrap();
     let mut fresh = HydroSolver::new(&slab, &fluid, opts).unwrap();

@@ -11,6 +11,10 @@
 //! (issue 14's floor); the same bound that the interface coupling meets here is checked to
 //! fail on it. Navier–Stokes mode uses the same rigid-body treatment: with steps far longer
 //! than the viscous time it reproduces the steady mobility to the same accuracy.
+//!
+//! Small bodies (a few cells of radius, where the control count is bounded below rather than
+//! set by the 2-cell spacing) keep a well-conditioned constraint solve and their measured
+//! accuracy.
 
 use decomposition::{Comm, Environment};
 use depsim::geometry::{Circle, Ellipse, Pose, Shape};
@@ -215,10 +219,16 @@ fn worst(
     (et, er)
 }
 
+/// One test, as MPI is initialised once per process.
 #[test]
 fn mobilities_match_body_fitted_references() {
     let env = Environment::init().unwrap();
     let comm = env.comm();
+    body_fitted_references(comm);
+    small_bodies(comm);
+}
+
+fn body_fitted_references(comm: &Comm) {
     let lone = [body(Arc::new(Circle::new(9e-6)), [75.0, 75.0], 0.0)];
     let lm = |r: usize, c: usize| LONE[r][c];
     // Measured at 256²: 5.0e-6 (x), 3.0e-6 (y), 2.5e-5 (rotation).
@@ -280,4 +290,49 @@ fn mobilities_match_body_fitted_references() {
     let err = (u / 1e-9 - LONE[0][0]).abs() / LONE[0][0];
     println!("Navier–Stokes, long steps, 256²: U_x error {err:.2e}");
     assert!(err < 1e-4, "Navier–Stokes mobility error {err}");
+}
+
+/// Bodies of 3.4–3.8 cells radius, where rounding the control count up to a multiple of 4
+/// (at least 16, before `sharp::control_count`) put the points 1.3–1.5 cells apart.
+///
+/// The lone circle at 64² (3.84 cells): 12 control points 2.0 cells apart, largest errors
+/// 7.7e-4 (translation) and 3.05e-3 (rotation), measured here; the bounds are 1.5 times
+/// these. 16 points 1.5 cells apart gave 1.45e-3 and 2.0e-3.
+///
+/// The far scene of `scripts/performance.sh` (16 circles of 4 µm, 300 µm box, 256²: 3.41
+/// cells) with alternating loads: 15 constraint iterations with 12 points 1.78 cells apart;
+/// 16 points 1.34 cells apart took 98 here and stalled at a residual of 8.6e-7 after 500 on
+/// the scene's DEP loads (docs/hydrodynamics.md §11).
+fn small_bodies(comm: &Comm) {
+    let lone = [body(Arc::new(Circle::new(9e-6)), [75.0, 75.0], 0.0)];
+    let lm = |r: usize, c: usize| LONE[r][c];
+    let (t, r) = worst(comm, 64, HydroMethod::Interface, &lone, &lm, 9e-6);
+    println!("lone circle, 64²: translation {t:.2e}, rotation {r:.2e}");
+    assert!(t < 1.2e-3 && r < 4.5e-3, "lone circle at 64²: {t}, {r}");
+
+    let s = SlabGrid::new(Grid::new(300e-6, 300e-6, 256, 256), comm, 5).unwrap();
+    let sp = 300.0 / 5.0;
+    let mut particles = vec![];
+    let mut loads = vec![];
+    for i in 1..=4 {
+        for j in 1..=4 {
+            let x = sp * i as f64;
+            let y = sp * j as f64 + 0.37 * (x % 7.0);
+            particles.push(body(Arc::new(Circle::new(4e-6)), [x, y], 0.0));
+            let sign = if (i + j) % 2 == 0 { 1.0 } else { -1.0 };
+            loads.push(([1e-9 * sign, 0.3e-9], 0.5e-9 * 4e-6 * sign));
+        }
+    }
+    let mut solver =
+        HydroSolver::new(&s, &fluid(FluidModel::Stokes), HydroOptions::default()).unwrap();
+    let sol = solver.solve(comm, &particles, &loads).unwrap();
+    println!(
+        "16 circles of 3.41 cells: {} constraint iterations, residual {:.1e}",
+        sol.iterations, sol.residual
+    );
+    assert!(
+        sol.converged && sol.iterations <= 30,
+        "16 circles of 3.41 cells: {} iterations",
+        sol.iterations
+    );
 }

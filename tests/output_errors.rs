@@ -4,8 +4,8 @@
 use decomposition::{Environment, Field, Stagger};
 use depsim::grid::{Grid, SlabGrid};
 use depsim::io::{
-    plot_field, write_snapshot, FieldData, FieldPlot, MarkerData, MarkerQuantity, OutputError,
-    OutputSeries, RunInfo, Snapshot,
+    plot_cell_field, plot_field, write_snapshot, FieldData, FieldPlot, MarkerData, MarkerQuantity,
+    OutputError, OutputSeries, RunInfo, Snapshot,
 };
 
 fn snapshot<'a>(fields: &'a [FieldData<'a>], time: f64) -> Snapshot<'a> {
@@ -130,6 +130,15 @@ fn bad_requests_fail_clearly_and_atomically() {
     let plot = FieldPlot::cells(&[1.0, 2.0, 3.0], 2, 2, 1e-4, 1e-4);
     let e = msg(plot_field(&base.join("bad.png"), &plot).unwrap_err());
     assert!(e.contains("3 values do not fill 2 x 2 cells"), "{e}");
+    // A distributed picture whose contour field is laid out for another grid.
+    let path = base.join("bad_contour.png");
+    let style = FieldPlot::default();
+    let e = msg(plot_cell_field(comm, &path, &grid, &cell, Some(&wrong), &[], &style).unwrap_err());
+    assert!(
+        e.contains("the contour field is Cell, 40 x 20") && e.contains("20 x 10 fields"),
+        "{e}"
+    );
+    assert!(!path.exists());
 
     let _ = std::fs::remove_dir_all(&base);
 }

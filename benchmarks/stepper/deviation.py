@@ -1,13 +1,16 @@
 #!/usr/bin/env python3
 """Largest deviation of a run's trajectories from a reference run's, at the output times.
 
-    deviation.py REFERENCE/trajectories.csv RUN/trajectories.csv [--until T]
+    deviation.py REFERENCE/trajectories.csv RUN/trajectories.csv [--until T] [--at T1,T2,...]
 
 At every output time t both runs have (the reference's outputs must include the run's),
 it takes for each particle the distance between the two centres, relative to the distance
 that particle travelled in the reference up to t, and the difference of the line-of-centres
 angle of each pair and of each particle's orientation, in degrees. It prints the largest of
-each over t <= T (default: every time), and the time where it occurs.
+each over t <= T (default: every time), and the time where it occurs. With --at it prints
+instead one line per listed time: the largest position deviation over the particles (as a
+fraction of the distance travelled), the largest pair-angle difference (degrees, signed as
+reference minus run) and the reference's pair angle there.
 """
 import argparse
 import csv
@@ -29,6 +32,8 @@ def main():
     ap.add_argument("reference")
     ap.add_argument("run")
     ap.add_argument("--until", type=float, default=math.inf)
+    ap.add_argument("--at", default=None,
+                    help="comma-separated output times: one line of deviations per time")
     a = ap.parse_args()
     ref, run = read(a.reference), read(a.run)
     times = [t for t in run if t in ref and t <= a.until]
@@ -37,6 +42,13 @@ def main():
         raise SystemExit(f"reference has no rows at {missing[:5]}")
     travelled = defaultdict(float)
     last = None
+    at = None if a.at is None else [round(float(t), 9) for t in a.at.split(",")]
+    if at is not None:
+        absent = [t for t in at if t not in ref or t not in run]
+        if absent:
+            raise SystemExit(f"no rows at t = {absent} in both runs")
+        a.until = max(at)
+    per_time = {}
     worst = {"position (fraction of distance travelled)": (0.0, 0.0),
              "pair angle (deg)": (0.0, 0.0), "orientation (deg)": (0.0, 0.0)}
 
@@ -55,10 +67,12 @@ def main():
         if t not in run or t == 0:
             continue
         ks = sorted(ref[t])
+        position, pair = 0.0, (0.0, 0.0)
         for k in ks:
             (x, y, th), (u, v, ph) = ref[t][k], run[t][k]
-            keep("position (fraction of distance travelled)",
-                 math.hypot(x - u, y - v) / travelled[k], t)
+            dev = math.hypot(x - u, y - v) / travelled[k]
+            position = max(position, dev)
+            keep("position (fraction of distance travelled)", dev, t)
             keep("orientation (deg)", abs(math.degrees(th - ph)), t)
         for i in ks:
             for j in ks:
@@ -69,6 +83,15 @@ def main():
                 d = math.degrees(ang(ref[t]) - ang(run[t]))
                 d = (d + 180.0) % 360.0 - 180.0
                 keep("pair angle (deg)", abs(d), t)
+                if abs(d) >= abs(pair[0]):
+                    pair = (d, math.degrees(ang(ref[t])))
+        per_time[t] = (position, pair)
+    if at is not None:
+        print("t (s) | position / distance travelled | pair angle difference (deg) | reference pair angle (deg)")
+        for t in at:
+            position, (d, angle) = per_time[t]
+            print(f"{t:g} | {position:.2e} | {d:+.4f} | {angle:.3f}")
+        return
     print(f"{len(times)} output times up to t = {max(times)} s")
     for k, (v, t) in worst.items():
         print(f"  largest {k}: {v:.3e} at t = {t} s")

@@ -168,7 +168,49 @@ fn main() {
         .owned_x()
         .flat_map(|i| [(i as f64).cos() * 1e3, 1.0 / (1.0 + i as f64)])
         .collect();
-    let keyed = comm.keyed_sums(&keys, &bins, &vals, 2, 3);
+    // Each bin summed on its owner in key order (keys descend with the column here).
+    let owners: Vec<usize> = (0..3).map(|b| (b + 1) % comm.size()).collect();
+    let keyed = comm.owner_sums(&keys, &bins, &vals, 2, &owners);
+    let mut order: Vec<usize> = (0..nx).collect();
+    order.sort_by_key(|&i| nx - i);
+    let mut expected = [0.0f64; 6];
+    for i in order {
+        expected[2 * (i % 3)] += (i as f64).cos() * 1e3;
+        expected[2 * (i % 3) + 1] += 1.0 / (1.0 + i as f64);
+    }
+    if keyed
+        .iter()
+        .zip(&expected)
+        .any(|(a, b)| a.to_bits() != b.to_bits())
+    {
+        failures.push(format!(
+            "owner sums {keyed:?} != {expected:?} (key order on one rank)"
+        ));
+    }
+
+    // Ghost copies: each rank reads the value of the column left and right of its slab
+    // (wrapping) from their owners.
+    let own = part.range(comm.rank());
+    let needed: Vec<(u64, usize)> = [(own.start + nx - 1) % nx, own.end % nx]
+        .into_iter()
+        .filter(|c| !own.contains(c))
+        .map(|c| (c as u64, part.owner(c)))
+        .collect();
+    let owned_values: Vec<f64> = own.clone().map(|i| (i as f64).sin()).collect();
+    match decomposition::GhostPlan::new(comm, &needed, |id| {
+        own.contains(&(id as usize))
+            .then(|| id as usize - own.start)
+    }) {
+        Ok(plan) => {
+            let got = plan.fill(comm, &owned_values);
+            for ((c, _), v) in needed.iter().zip(&got) {
+                if v.to_bits() != (*c as f64).sin().to_bits() {
+                    failures.push(format!("ghost of column {c}: {v}"));
+                }
+            }
+        }
+        Err(id) => failures.push(format!("ghost plan: id {id} has no owner")),
+    }
 
     // Migration: points spread over the domain move right by up to one slab and wrap.
     let h = 1.0 / nx as f64;
@@ -347,6 +389,31 @@ fn main() {
     let missing = SharedFile::open(comm, &path.with_extension("missing")).map(|f| f.close());
     if missing.is_ok() {
         failures.push("opening a missing shared file succeeded".into());
+    }
+
+    // Gather onto one rank: rank r holds r + 1 values tagged by (r, k); the
+    // last rank is the root (not rank 0), and only the non-root parts count as sent.
+    let (me, p) = (comm.rank(), comm.size());
+    let root = p - 1;
+    let part: Vec<f64> = (0..=me).map(|k| tag(me, k as isize)).collect();
+    let before = comm.times();
+    let all = comm.gather_f64_to(root, &part);
+    let sent = comm.times().since(&before).bytes_sent;
+    let want: Vec<f64> = (0..p)
+        .flat_map(|r| (0..=r).map(move |k| tag(r, k as isize)))
+        .collect();
+    let want_sent = if me == root || p == 1 {
+        0
+    } else {
+        8 * part.len() as u64
+    };
+    if (me == root && all != want) || (me != root && !all.is_empty()) || sent != want_sent {
+        failures.push(format!("gather to {root}: {all:?}, {sent} bytes sent"));
+    }
+    let bytes = comm.gather_bytes_to(0, &[me as u8; 3]);
+    let want: Vec<u8> = (0..p).flat_map(|r| [r as u8; 3]).collect();
+    if (me == 0 && bytes != want) || (me != 0 && !bytes.is_empty()) {
+        failures.push(format!("byte gather to 0: {bytes:?}"));
     }
 
     // Communication timers: every timed call counts, time only grows, reset zeroes.

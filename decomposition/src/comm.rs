@@ -65,6 +65,31 @@ pub(crate) enum CommKind {
 /// Open MPI's parameter that selects the MPI-IO module.
 const OMPI_IO_VARIABLE: &str = "OMPI_MCA_io";
 
+/// Variables that a launcher sets in each process it starts: Open MPI's `mpirun`, PMIx,
+/// PMI-1/2 (MPICH's Hydra, Intel MPI) and SLURM (`srun`, and a batch script itself). A process
+/// with none of them is an MPI singleton.
+const LAUNCHER_VARIABLES: [&str; 6] = [
+    "OMPI_COMM_WORLD_SIZE",
+    "PMIX_RANK",
+    "PMI_RANK",
+    "PMI_SIZE",
+    "SLURM_PROCID",
+    "SLURM_STEP_ID",
+];
+
+/// Open MPI parameters for a singleton, which talks to no other process: no `orted` daemon
+/// (it serves only dynamic process creation, which depsim never uses), and the `ob1`
+/// point-to-point layer instead of probing UCX's network transports.
+const SINGLETON_SETTINGS: [(&str, &str); 2] = [
+    ("OMPI_MCA_ess_singleton_isolated", "1"),
+    ("OMPI_MCA_pml", "ob1"),
+];
+
+/// Whether no launcher started this process (`var` reads the environment).
+fn is_singleton(var: impl Fn(&str) -> Option<std::ffi::OsString>) -> bool {
+    LAUNCHER_VARIABLES.iter().all(|v| var(v).is_none())
+}
+
 /// Owns MPI for the lifetime of the program; drop it last (it finalises MPI).
 pub struct Environment {
     _universe: mpi::environment::Universe,
@@ -81,10 +106,21 @@ impl Environment {
     /// could not be restarted. ROMIO opens files without such state, so OMPIO is left out here
     /// unless the user chose an I/O module (`OMPI_MCA_io`, `mpirun --mca io ...`). Other MPI
     /// libraries ignore the variable.
+    ///
+    /// A singleton (no launcher variable set) also skips what only a launched job needs: the
+    /// `orted` daemon Open MPI starts for a singleton, and the UCX transport probe. That cuts
+    /// MPI start-up from 0.34 s to 0.05 s here (docs/performance.md, "Start-up"); a user's own
+    /// setting of either parameter is kept, and a launched job is left as it is.
     pub fn init() -> Result<Self, DecompositionError> {
-        if std::env::var_os(OMPI_IO_VARIABLE).is_none() {
-            // Before MPI_Init, where Open MPI reads its parameters, and before any thread.
-            std::env::set_var(OMPI_IO_VARIABLE, "^ompio");
+        let mut settings = vec![(OMPI_IO_VARIABLE, "^ompio")];
+        if is_singleton(|v| std::env::var_os(v)) {
+            settings.extend(SINGLETON_SETTINGS);
+        }
+        for (variable, value) in settings {
+            if std::env::var_os(variable).is_none() {
+                // Before MPI_Init, where Open MPI reads its parameters, and before any thread.
+                std::env::set_var(variable, value);
+            }
         }
         let universe = mpi::initialize().ok_or(DecompositionError::MpiInit)?;
         let comm = Comm::new(universe.world());
@@ -205,6 +241,16 @@ impl Comm {
         out
     }
 
+    /// Global integer minimum (exact).
+    pub fn min_u64(&self, x: u64) -> u64 {
+        let mut out = 0u64;
+        self.timed(CommKind::Collective, 8, || {
+            self.world
+                .all_reduce_into(&x, &mut out, SystemOperation::min())
+        });
+        out
+    }
+
     /// Global integer sum (exact).
     pub fn sum_u64(&self, x: u64) -> u64 {
         let mut out = 0u64;
@@ -294,9 +340,7 @@ impl Comm {
         send_counts: &[usize],
         recv_counts: &[usize],
     ) -> Vec<f64> {
-        let mut recv = Vec::new();
-        self.all_to_all_f64_into(send, send_counts, recv_counts, &mut recv);
-        recv
+        self.all_to_all(send, send_counts, recv_counts)
     }
 
     /// [`Comm::all_to_all_f64`] into a reused buffer (resized to the received length).
@@ -306,6 +350,28 @@ impl Comm {
         send_counts: &[usize],
         recv_counts: &[usize],
         recv: &mut Vec<f64>,
+    ) {
+        self.all_to_all_into(send, send_counts, recv_counts, recv)
+    }
+
+    /// [`Comm::all_to_all_f64`] for any MPI element type (ids, counts, ...).
+    pub fn all_to_all<T: Equivalence + Copy + Default>(
+        &self,
+        send: &[T],
+        send_counts: &[usize],
+        recv_counts: &[usize],
+    ) -> Vec<T> {
+        let mut recv = Vec::new();
+        self.all_to_all_into(send, send_counts, recv_counts, &mut recv);
+        recv
+    }
+
+    fn all_to_all_into<T: Equivalence + Copy + Default>(
+        &self,
+        send: &[T],
+        send_counts: &[usize],
+        recv_counts: &[usize],
+        recv: &mut Vec<T>,
     ) {
         assert_eq!(
             send_counts.len(),
@@ -323,30 +389,21 @@ impl Comm {
             "all_to_all: send length"
         );
         let total: usize = recv_counts.iter().sum();
-        recv.resize(total, 0.0);
+        recv.resize(total, T::default());
         if self.size == 1 {
             recv.copy_from_slice(send);
             return;
         }
-        let displs = |c: &[usize]| -> Vec<Count> {
-            c.iter()
-                .scan(0usize, |acc, &n| {
-                    let d = *acc;
-                    *acc += n;
-                    Some(d as Count)
-                })
-                .collect()
-        };
         let sc: Vec<Count> = send_counts.iter().map(|&n| n as Count).collect();
         let rc: Vec<Count> = recv_counts.iter().map(|&n| n as Count).collect();
-        let (sd, rd) = (displs(send_counts), displs(recv_counts));
+        let (sd, rd) = (displacements(&sc), displacements(&rc));
         let sp = mpi::datatype::Partition::new(send, &sc[..], &sd[..]);
         let mut rp = PartitionMut::new(&mut recv[..], &rc[..], &rd[..]);
         let sent: usize = send_counts
             .iter()
             .enumerate()
             .filter(|&(r, _)| r != self.rank)
-            .map(|(_, &n)| 8 * n)
+            .map(|(_, &n)| std::mem::size_of::<T>() * n)
             .sum();
         self.timed(CommKind::AllToAll, sent, || {
             self.world.all_to_all_varcount_into(&sp, &mut rp)
@@ -370,14 +427,7 @@ impl Comm {
         let n = local.len() as Count;
         let mut counts = vec![0 as Count; self.size];
         self.world.all_gather_into(&n, &mut counts[..]);
-        let displs: Vec<Count> = counts
-            .iter()
-            .scan(0, |acc, &c| {
-                let d = *acc;
-                *acc += c;
-                Some(d)
-            })
-            .collect();
+        let displs = displacements(&counts);
         let total = counts.iter().sum::<Count>() as usize;
         let mut buf = vec![T::default(); total];
         {
@@ -434,6 +484,19 @@ impl Comm {
         acc.iter().map(ExactSum::value).collect()
     }
 
+    /// `Σ a_i b_i` over every rank's entries, exactly rounded: bitwise the same for any rank
+    /// count and any distribution of the entries (a dot product of vectors distributed over
+    /// the ranks). Communication: one integer reduction of 71 words.
+    pub fn exact_dot(&self, a: &[f64], b: &[f64]) -> f64 {
+        assert_eq!(a.len(), b.len(), "exact_dot: lengths differ");
+        let mut acc = [ExactSum::new()];
+        for (x, y) in a.iter().zip(b) {
+            acc[0].add(x * y);
+        }
+        self.reduce_exact(&mut acc);
+        acc[0].value()
+    }
+
     /// Replaces each accumulator by the sum of that accumulator over all ranks (exact, one
     /// integer reduction of `71 · acc.len()` words).
     pub fn reduce_exact(&self, acc: &mut [ExactSum]) {
@@ -449,35 +512,6 @@ impl Comm {
         for (a, w) in acc.iter_mut().zip(out.chunks_exact(WORDS)) {
             *a = ExactSum::from_words(w);
         }
-    }
-
-    /// Sums of per-item values into `bins`, deterministic for any rank count: every rank
-    /// contributes `(key, bin, values)` items (`k` values each); all items are ordered by
-    /// `key` (unique across ranks, e.g. a global marker id) and added in that order.
-    pub fn keyed_sums(
-        &self,
-        keys: &[u64],
-        bins: &[usize],
-        values: &[f64],
-        k: usize,
-        nbins: usize,
-    ) -> Vec<f64> {
-        assert_eq!(keys.len(), bins.len());
-        assert_eq!(values.len(), keys.len() * k);
-        let all_keys = self.all_gather_u64(keys);
-        let all_bins: Vec<u64> =
-            self.all_gather_u64(&bins.iter().map(|&b| b as u64).collect::<Vec<_>>());
-        let all_vals = self.all_gather_f64(values);
-        let mut order: Vec<usize> = (0..all_keys.len()).collect();
-        order.sort_by_key(|&i| all_keys[i]);
-        let mut sums = vec![0.0; nbins * k];
-        for i in order {
-            let b = all_bins[i] as usize;
-            for c in 0..k {
-                sums[b * k + c] += all_vals[i * k + c];
-            }
-        }
-        sums
     }
 
     /// Rank `root`'s bytes on every rank.
@@ -509,5 +543,40 @@ impl Comm {
             proc.broadcast_into(&mut buf[..]);
         }
         buf
+    }
+}
+
+/// Offsets of consecutive blocks of `counts` elements (MPI's displacements).
+pub(crate) fn displacements(counts: &[Count]) -> Vec<Count> {
+    counts
+        .iter()
+        .scan(0, |acc, &n| {
+            let d = *acc;
+            *acc += n;
+            Some(d)
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::is_singleton;
+    use std::ffi::OsString;
+
+    #[test]
+    fn a_process_is_a_singleton_only_without_any_launcher_variable() {
+        let none = |_: &str| None;
+        assert!(is_singleton(none));
+        for launched in [
+            "OMPI_COMM_WORLD_SIZE",
+            "PMIX_RANK",
+            "PMI_RANK",
+            "SLURM_PROCID",
+        ] {
+            let var = |v: &str| (v == launched).then(|| OsString::from("0"));
+            assert!(!is_singleton(var), "{launched}");
+        }
+        let unrelated = |v: &str| (v == "OMPI_MCA_pml").then(|| OsString::from("ucx"));
+        assert!(is_singleton(unrelated));
     }
 }

@@ -23,8 +23,10 @@ mod error;
 mod exact;
 mod field;
 mod file;
+mod gather;
 mod halo;
 mod layout;
+mod owners;
 mod partition;
 mod points;
 
@@ -34,5 +36,6 @@ pub use exact::ExactSum;
 pub use field::Field;
 pub use file::{FileError, SharedFile};
 pub use layout::{Layout, Side, Stagger};
+pub use owners::GhostPlan;
 pub use partition::Partition;
 pub use points::PointSet;

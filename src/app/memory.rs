@@ -32,7 +32,7 @@ use crate::dynamics::stepper::{BodyState, Evaluation};
 use crate::geometry::symmetric_count;
 use crate::physics::electrostatics::mst::MarkerRecord;
 use crate::physics::electrostatics::GHOST as ELECTRIC_GHOST;
-use crate::physics::hydrodynamics::HydroOptions;
+use crate::physics::hydrodynamics::{HydroMethod, HydroOptions};
 use crate::physics::FluidModel;
 use crate::scene::{Scene, MIN_COLUMNS_PER_RANK};
 use crate::solvers::multigrid::coarsest;
@@ -70,16 +70,18 @@ fn poisson_iterations(rtol: f64) -> f64 {
     (rtol.ln() / POISSON_CONTRACTION.ln()).ceil().max(1.0)
 }
 
-/// Bytes of a control point's interface data, beyond its Krylov entries
+/// Bytes of a control point's curve data (`ControlPoints`: parameter, position, normal,
+/// weight, speed, curvature), held on every rank.
+const CONTROL_CURVE_BYTES: f64 = 8.0 * F64;
+
+/// Bytes of an owned control point's interface data, beyond its Krylov entries
 /// (`physics::electrostatics::geometry`): the least-squares fit of radius 2.6 cells (about
-/// 30 `FitPoint`s of 56 bytes), the curve data of `ControlPoints`, the grid-line crossings
-/// near it (about 2.5 per cell of boundary, 120 bytes each), and its Maxwell-stress marker
-/// record.
+/// 30 `FitPoint`s of 56 bytes), the grid-line crossings near it (about 2.5 per cell of
+/// boundary, 120 bytes each), and its Maxwell-stress marker record.
 fn control_point_bytes() -> f64 {
     let fit = 30.0 * 56.0 + 48.0;
-    let curve = 5.0 * F64 + 2.0 * F64;
     let crossings = 2.5 * 120.0;
-    fit + curve + crossings + std::mem::size_of::<MarkerRecord>() as f64
+    fit + crossings + std::mem::size_of::<MarkerRecord>() as f64
 }
 
 /// Which command the estimate is for.
@@ -158,6 +160,10 @@ struct Sizes {
     /// One electric and one Stokes field on that rank, bytes.
     e: f64,
     s: f64,
+    /// That slab's share of the columns: of the multiblob markers and bodies and of the
+    /// electric control points, which live with the slab that holds them (taken as evenly
+    /// spread).
+    slab_share: f64,
 }
 
 impl Sizes {
@@ -177,12 +183,8 @@ impl Sizes {
             modes: share(nx / 2 + 1),
             e: ((columns + ge) * (ny + ge)) as f64 * F64,
             s: ((columns + gs) * (ny + 1 + gs)) as f64 * F64,
+            slab_share: columns as f64 / nx as f64,
         }
-    }
-
-    /// All cells, bytes of one f64 each (a field gathered on one rank).
-    fn global(&self) -> f64 {
-        (self.nx * self.ny) as f64 * F64
     }
 }
 
@@ -215,7 +217,9 @@ struct Electric {
 impl Electric {
     fn new(scene: &Scene, z: &Sizes) -> Self {
         let h = scene.grid.h;
-        // Control points, one per cell of boundary (`control_spacing` 1), on every rank.
+        // Control points, one per cell of boundary (`control_spacing` 1), and this slab's
+        // share of them: their fits, crossings, jumps and marker records live with the slab
+        // that holds them (taken as evenly spread); the curve data is on every rank.
         let controls: f64 = scene
             .particles
             .iter()
@@ -261,14 +265,15 @@ impl Electric {
             "interface geometry: region labels",
             ((z.columns + 2 * ELECTRIC_GHOST) * z.ny) as f64 * 4.0,
         ));
+        let owned = controls * z.slab_share;
         solve.push(term(
-            format!("interface geometry: {controls} control points"),
-            controls * control_point_bytes(),
+            format!("interface geometry: {owned:.0} of {controls} control points"),
+            owned * control_point_bytes() + controls * CONTROL_CURVE_BYTES,
         ));
-        // Interface GMRES: Arnoldi vectors of the jumps (replicated) and the Hessenberg.
+        // Interface GMRES: Arnoldi vectors of this slab's jumps and the Hessenberg.
         solve.push(term(
             "interface GMRES: jump vectors and Hessenberg matrix",
-            (2.0 * restart + 3.0) * controls * F64 + (restart + 1.0) * restart * F64,
+            (2.0 * restart + 3.0) * owned * F64 + (restart + 1.0) * restart * F64,
         ));
         Self {
             kept: vec![fields(
@@ -279,8 +284,8 @@ impl Electric {
             solution: vec![
                 fields(4.0, z.e, "electric solution: φ, E_x, E_y, |E|"),
                 term(
-                    "electric solution: marker records",
-                    controls * std::mem::size_of::<MarkerRecord>() as f64,
+                    "electric solution: this slab's marker records",
+                    owned * std::mem::size_of::<MarkerRecord>() as f64,
                 ),
             ],
             solve,
@@ -351,9 +356,21 @@ impl Hydro {
         let total: f64 = markers.iter().sum();
         let unknowns = 2.0 * total + 3.0 * markers.len() as f64;
         let restart = scene.solver.fluid_restart.min(scene.solver.max_iterations) as f64;
-        // `RigidPreconditioner`: each body's 2n x 2n Cholesky factor and 2n x 3 block, and,
-        // while a body's block is built, its sampled mobility beside its factor.
-        let blocks: f64 = markers.iter().map(|n| (4.0 * n * n + 6.0 * n) * F64).sum();
+        // `RigidPreconditioner`: each body's 2n x 2n Cholesky factor and 2n x 3 block on its
+        // owner, and, while a body's block is built, its sampled mobility beside its factor.
+        // The multiblob coupling distributes the bodies, the basis and the markers by slab;
+        // the interface coupling replicates them.
+        let distributed = scene.coupling == HydroMethod::Multiblob;
+        let (share, kind) = if distributed {
+            (z.slab_share, "distributed")
+        } else {
+            (1.0, "replicated")
+        };
+        let blocks: f64 = share
+            * markers
+                .iter()
+                .map(|n| (4.0 * n * n + 6.0 * n) * F64)
+                .sum::<f64>();
         let building = markers.iter().fold(0.0f64, |m, n| m.max(4.0 * n * n * F64));
         let solve = vec![
             term(
@@ -364,11 +381,11 @@ impl Hydro {
                 blocks + building,
             ),
             term(
-                format!("constraint GMRES: basis of {restart} (replicated)"),
-                ((2.0 * restart + 5.0) * unknowns + (restart + 1.0) * restart) * F64,
+                format!("constraint GMRES: basis of {restart} ({kind})"),
+                ((2.0 * restart + 5.0) * unknowns * share + (restart + 1.0) * restart) * F64,
             ),
-            // Marker positions, ids and interpolated velocities, a few dozen bytes each.
-            term("IB markers", total * 8.0 * F64),
+            // Marker positions, rings and interpolated velocities, a few dozen bytes each.
+            term("IB markers", total * share * 8.0 * F64),
             fields(3.0, z.s, "rigid solve: the new flow"),
         ];
         let inertial = vec![
@@ -392,19 +409,16 @@ impl Hydro {
     }
 }
 
-/// The outputs of `run` and `forces` (`io`): |E| and φ (its equipotentials) gathered whole
-/// on every rank for the picture, HDF5's copy of a field and MPI-IO's collective buffer, and on rank 0 the
-/// picture's pixels.
+/// The outputs of `run` and `forces` (`io`): the picture's pixels (RGB, resampled by slab,
+/// gathered on rank 0) and its bitmap, HDF5's copy of a field and MPI-IO's collective
+/// buffer.
 fn output_terms(scene: &Scene, z: &Sizes) -> Vec<Term> {
     // `io::figure`: a 640-pixel-high map, its width in the domain's proportion, margins
     // and the colour bar; 3 bytes a pixel.
     let g = &scene.grid;
     let map_w = (640.0 * g.width / g.height).round().max(100.0);
     vec![
-        term(
-            "picture: |E| and φ gathered on every rank",
-            2.0 * z.global(),
-        ),
+        term("picture: the map's pixels on rank 0", map_w * 640.0 * 3.0),
         term("picture: pixels", (280.0 + map_w) * 760.0 * 3.0),
         term(
             "HDF5: a field's owned values and MPI-IO's 16 MiB collective buffer",
@@ -413,13 +427,13 @@ fn output_terms(scene: &Scene, z: &Sizes) -> Vec<Term> {
     ]
 }
 
-/// A checkpoint (`io::checkpoint`, `dynamics::time_loop`): the warm-start potential
-/// gathered whole on every rank, and on rank 0 the arrays and the file's bytes again.
+/// A checkpoint (`io::checkpoint`, `dynamics::time_loop`): the owned values of every grid
+/// array copied for the write, and one array's bytes encoded at a time.
 fn checkpoint_terms(z: &Sizes, inertial: bool) -> Vec<Term> {
     let arrays = if inertial { 5.0 } else { 1.0 };
     vec![term(
-        format!("checkpoint: {arrays} global array(s) gathered, then serialised on rank 0"),
-        2.0 * arrays * z.global(),
+        format!("checkpoint: {arrays} slab(s) copied, and one encoded"),
+        (arrays + 1.0) * (z.columns * z.ny) as f64 * F64,
     )]
 }
 

@@ -83,6 +83,22 @@ impl<'c> ElectricForces<'c> {
     }
 }
 
+/// This rank's jumps as runs of consecutive global indices (`ids` ascending).
+fn owned_points(count: usize, ids: &[u64], q: &[f64]) -> PointValues {
+    let mut runs: Vec<(usize, Vec<f64>)> = Vec::new();
+    for (&id, &v) in ids.iter().zip(q) {
+        match runs.last_mut() {
+            Some((start, vals)) if *start + vals.len() == id as usize => vals.push(v),
+            _ => runs.push((id as usize, vec![v])),
+        }
+    }
+    PointValues {
+        count,
+        components: 1,
+        runs,
+    }
+}
+
 impl ForceSolver for ElectricForces<'_> {
     fn forces(&mut self, particles: &[Particle]) -> Result<Vec<(Vec2, f64)>, SolverError> {
         let sol = self.solve(particles)?;
@@ -97,16 +113,16 @@ impl ForceSolver for ElectricForces<'_> {
     /// point, by global index) and `phi` (the particle-induced potential, by slab).
     fn save(&self) -> Vec<SavedArray<'_>> {
         match self.solver.warm_state() {
-            Some((counts, q, phi)) => vec![
+            Some(w) => vec![
                 (
                     "counts".into(),
-                    Saved::Replicated(counts.iter().map(|&c| c as f64).collect()),
+                    Saved::Replicated(w.counts.iter().map(|&c| c as f64).collect()),
                 ),
                 (
                     "q".into(),
-                    Saved::Points(PointValues::replicated(self.comm, q, 1)),
+                    Saved::Points(owned_points(w.counts.iter().sum(), w.ids, w.q)),
                 ),
-                ("phi".into(), Saved::Grid(phi)),
+                ("phi".into(), Saved::Grid(w.potential)),
             ],
             None => Vec::new(),
         }

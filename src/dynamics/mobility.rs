@@ -191,14 +191,17 @@ impl MobilitySolver for FluidMobility<'_> {
     /// `flow.times` and the BDF2 history `flow.u`, `flow.v` (`flow.previous_u`,
     /// `flow.previous_v`), by slab.
     fn save(&self) -> Vec<SavedArray<'_>> {
-        let (markers, bodies) = self.solver.warm_start();
         let mut out: Vec<SavedArray> = Vec::new();
-        if !bodies.is_empty() {
+        if let Some(warm) = self.solver.warm_start(self.comm) {
             out.push((
                 "lambda".into(),
-                Saved::Points(PointValues::replicated(self.comm, markers, 2)),
+                Saved::Points(PointValues {
+                    count: warm.markers,
+                    components: 2,
+                    runs: warm.runs,
+                }),
             ));
-            out.push(("rigid".into(), Saved::Replicated(bodies.to_vec())));
+            out.push(("rigid".into(), Saved::Replicated(warm.bodies)));
         }
         if let Some(flow) = &self.inertia {
             let history = flow.history();

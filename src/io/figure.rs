@@ -3,10 +3,7 @@
 //! field (equipotentials), particle outlines and arrows (e.g. Maxwell-stress tractions on
 //! boundary markers).
 //!
-//! Contours are marching squares on the cell centres: on each square of four neighbouring
-//! centres, a level crosses every edge whose end values straddle it, at the linearly
-//! interpolated point, and the crossings are joined in pairs (the saddle case by the mean of
-//! the four values).
+//! Contours are marching squares on the cell centres ([`raster::square_segments`]).
 //!
 //! ```text
 //!   +-----------------------------+  +--+
@@ -17,12 +14,14 @@
 //!        x (µm)                      label
 //! ```
 //!
-//! One rank draws, from globally gathered values (`Field::gather_global` order: cell `(i, j)`
-//! at `values[i * ny + j]`). Each pixel shows the cell containing its centre, so cells stay
-//! crisp at any resolution.
+//! [`plot_field`] draws from whole arrays (cell `(i, j)` at `values[i * ny + j]`); a
+//! distributed field is resampled by slab ([`raster`]) and drawn with [`draw_map`]
+//! ([`super::plot_cell_field`]). Each pixel shows the cell containing its centre, so cells
+//! stay crisp at any resolution.
 
 use super::colormap::{viridis, Colormap};
 use super::error::OutputError;
+use super::raster::{self, MapFrame, Segment};
 use crate::geometry::{Pose, Shape};
 use crate::physics::Particle;
 use plotters::prelude::*;
@@ -170,13 +169,23 @@ pub(crate) fn tick(v: f64) -> String {
     }
 }
 
+/// What the map shows, resampled: the colour range, the map's pixels (RGB, column-major,
+/// [`raster::paint`]) and the contour segments inside the view, level by level.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Layers {
+    pub range: (f64, f64),
+    pub pixels: Vec<u8>,
+    pub contours: Vec<Vec<Segment>>,
+}
+
 /// Draws `plot` into the PNG file `path`.
 pub fn plot_field(path: &Path, plot: &FieldPlot) -> Result<PlotArea, OutputError> {
     let err = |message: String| OutputError::Plot {
         path: path.to_path_buf(),
         message,
     };
-    if plot.values.len() != plot.nx * plot.ny || plot.nx == 0 || plot.ny == 0 {
+    let frame = frame_of(plot).map_err(err)?;
+    if plot.values.len() != plot.nx * plot.ny {
         return Err(err(format!(
             "{} values do not fill {} x {} cells",
             plot.values.len(),
@@ -184,35 +193,70 @@ pub fn plot_field(path: &Path, plot: &FieldPlot) -> Result<PlotArea, OutputError
             plot.ny
         )));
     }
-    if !(plot.width > 0.0 && plot.height > 0.0) {
+    let (values, ny) = (plot.values, plot.ny);
+    let at = |i: usize, j: usize| values[i * ny + j];
+    let range = plot
+        .range
+        .unwrap_or_else(|| raster::finite_extremes(values.iter().copied()));
+    let range = raster::colour_range(range);
+    let pixels = raster::paint(&frame, 0..frame.w, at, range);
+    let contours = match plot.contour {
+        Some(c) if c.len() != values.len() => {
+            return Err(err(format!(
+                "{} contour values for {} cells",
+                c.len(),
+                values.len()
+            )))
+        }
+        Some(c) => {
+            let lv = levels(c, plot.contour_levels);
+            let at = |i: usize, j: usize| c[i * ny + j];
+            raster::view_contours(&frame, at, 0..plot.nx.saturating_sub(1), &lv)
+        }
+        None => Vec::new(),
+    };
+    let layers = Layers {
+        range,
+        pixels,
+        contours,
+    };
+    draw_map(path, plot, &frame, &layers)
+}
+
+/// The pixel frame of `plot`'s map (its sizes and view checked).
+pub fn frame_of(plot: &FieldPlot) -> Result<MapFrame, String> {
+    MapFrame::new(
+        [plot.nx, plot.ny],
+        [plot.width, plot.height],
+        plot.view,
+        plot.map_height,
+    )
+}
+
+/// Draws the resampled `layers` of the map `frame` with `plot`'s title, label, outlines and
+/// arrows (its `values` and `contour` are not read) into the PNG file `path`.
+pub fn draw_map(
+    path: &Path,
+    plot: &FieldPlot,
+    frame: &MapFrame,
+    layers: &Layers,
+) -> Result<PlotArea, OutputError> {
+    let err = |message: String| OutputError::Plot {
+        path: path.to_path_buf(),
+        message,
+    };
+    if layers.pixels.len() != 3 * frame.w * frame.h {
         return Err(err(format!(
-            "domain size {} x {} m is not positive",
-            plot.width, plot.height
+            "{} bytes of pixels for a map of {} x {}",
+            layers.pixels.len(),
+            frame.w,
+            frame.h
         )));
     }
     ensure_font().map_err(err)?;
-    let finite = plot.values.iter().copied().filter(|v| v.is_finite());
-    let (lo, hi) = plot.range.unwrap_or_else(|| {
-        finite.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
-            (a.min(v), b.max(v))
-        })
-    });
-    let (lo, hi) = if lo.is_finite() && hi.is_finite() && hi > lo {
-        (lo, hi)
-    } else if lo.is_finite() {
-        (lo - 0.5, lo + 0.5)
-    } else {
-        (0.0, 1.0)
-    };
-    let [vx0, vx1, vy0, vy1] = plot.view.unwrap_or([0.0, plot.width, 0.0, plot.height]);
-    if !(vx1 > vx0 && vy1 > vy0) {
-        return Err(err(format!(
-            "view [{vx0}, {vx1}] x [{vy0}, {vy1}] m is empty"
-        )));
-    }
-    let (vw, vh) = (vx1 - vx0, vy1 - vy0);
-    let map_h = plot.map_height.max(100);
-    let map_w = ((map_h as f64) * vw / vh).round().max(100.0) as u32;
+    let (lo, hi) = layers.range;
+    let [vx0, vx1, vy0, vy1] = frame.view;
+    let (map_w, map_h) = (frame.w as u32, frame.h as u32);
     let (left, bottom, top, bar) = (100u32, 70u32, 50u32, 150u32);
     let size = (left + map_w + 30 + bar, top + map_h + bottom);
     let root = BitMapBackend::new(path, size).into_drawing_area();
@@ -238,24 +282,22 @@ pub fn plot_field(path: &Path, plot: &FieldPlot) -> Result<PlotArea, OutputError
         .y_label_area_size(left - 10)
         .build_cartesian_2d(vx0 * 1e6..vx1 * 1e6, vy0 * 1e6..vy1 * 1e6)
         .map_err(|x| e(&x))?;
-    // Colour every pixel of the plotting area by the cell under its centre.
+    // Every pixel of the plotting area, coloured by the cell under its centre.
     let area = chart.plotting_area();
     let (xr, yr) = area.get_pixel_range();
-    let (pw, ph) = ((xr.end - xr.start) as f64, (yr.end - yr.start) as f64);
-    let cmap = viridis();
-    for py in yr.clone() {
-        let y = vy0 + (yr.end as f64 - py as f64 - 0.5) / ph * vh;
-        let j = ((y / plot.height * plot.ny as f64).max(0.0) as usize).min(plot.ny - 1);
-        for px in xr.clone() {
-            let x = vx0 + (px as f64 - xr.start as f64 + 0.5) / pw * vw;
-            let i = ((x / plot.width * plot.nx as f64).max(0.0) as usize).min(plot.nx - 1);
-            let v = plot.values[i * plot.ny + j];
-            let [r, g, b] = if v.is_finite() {
-                cmap.rgb((v - lo) / (hi - lo))
-            } else {
-                [255, 255, 255]
-            };
-            main.draw_pixel((px, py), &RGBColor(r, g, b))
+    if (xr.len(), yr.len()) != (frame.w, frame.h) {
+        return Err(err(format!(
+            "the plotting area is {} x {} pixels, not the map's {} x {}",
+            xr.len(),
+            yr.len(),
+            frame.w,
+            frame.h
+        )));
+    }
+    for (k, px) in xr.clone().enumerate() {
+        let column = &layers.pixels[3 * k * frame.h..3 * (k + 1) * frame.h];
+        for (rgb, py) in column.chunks_exact(3).zip(yr.clone()) {
+            main.draw_pixel((px, py), &RGBColor(rgb[0], rgb[1], rgb[2]))
                 .map_err(|x| e(&x))?;
         }
     }
@@ -270,30 +312,16 @@ pub fn plot_field(path: &Path, plot: &FieldPlot) -> Result<PlotArea, OutputError
         .y_label_formatter(&|v| format!("{v:.0}"))
         .draw()
         .map_err(|x| e(&x))?;
-    if let Some(c) = plot.contour {
-        if c.len() != plot.values.len() {
-            return Err(err(format!(
-                "{} contour values for {} cells",
-                c.len(),
-                plot.values.len()
-            )));
-        }
-        let (cx, cy) = (plot.width / plot.nx as f64, plot.height / plot.ny as f64);
-        let style = RGBColor(255, 255, 255).mix(0.55).stroke_width(1);
-        for level in levels(c, plot.contour_levels) {
-            // Only what the view shows (the chart would clamp the rest onto its border).
-            let inside = |p: &[f64; 2]| (vx0..=vx1).contains(&p[0]) && (vy0..=vy1).contains(&p[1]);
-            let mut lines = contour_segments(c, plot.nx, plot.ny, [cx, cy], level);
-            lines.retain(|[a, b]| inside(a) && inside(b));
-            chart
-                .draw_series(lines.into_iter().map(|[a, b]| {
-                    PathElement::new(
-                        vec![(a[0] * 1e6, a[1] * 1e6), (b[0] * 1e6, b[1] * 1e6)],
-                        style,
-                    )
-                }))
-                .map_err(|x| e(&x))?;
-        }
+    let style = RGBColor(255, 255, 255).mix(0.55).stroke_width(1);
+    for lines in &layers.contours {
+        chart
+            .draw_series(lines.iter().map(|[a, b]| {
+                PathElement::new(
+                    vec![(a[0] * 1e6, a[1] * 1e6), (b[0] * 1e6, b[1] * 1e6)],
+                    style,
+                )
+            }))
+            .map_err(|x| e(&x))?;
     }
     for o in plot.outlines {
         let mut pts: Vec<(f64, f64)> = o.points.iter().map(|p| (p[0] * 1e6, p[1] * 1e6)).collect();
@@ -310,6 +338,7 @@ pub fn plot_field(path: &Path, plot: &FieldPlot) -> Result<PlotArea, OutputError
     draw_arrows(&mut chart, plot).map_err(|x| e(&x))?;
 
     // Colour bar, aligned with the map's plotting area, labels on its right.
+    let cmap = viridis();
     let mut bar_chart = ChartBuilder::on(&side)
         .margin_top(yr.start.max(0) as u32)
         .margin_bottom(size.1.saturating_sub(yr.end.max(0) as u32))
@@ -349,73 +378,22 @@ pub fn plot_field(path: &Path, plot: &FieldPlot) -> Result<PlotArea, OutputError
 
 /// `n` levels at equal steps strictly between the finite extremes of `values`.
 pub fn levels(values: &[f64], n: usize) -> Vec<f64> {
-    let (lo, hi) = values
-        .iter()
-        .filter(|v| v.is_finite())
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
-            (a.min(v), b.max(v))
-        });
-    if hi <= lo {
-        return Vec::new();
-    }
-    (1..=n)
-        .map(|k| lo + (hi - lo) * k as f64 / (n + 1) as f64)
-        .collect()
+    raster::levels_between(raster::finite_extremes(values.iter().copied()), n)
 }
 
 /// Segments, metres, of the contour `level` of cell values `values[i * ny + j]` on cells of
-/// size `[cx, cy]` (cell `(i, j)`'s value at its centre), by marching squares.
-pub fn contour_segments(
+/// size `[cx, cy]` (cell `(i, j)`'s value at its centre), by marching squares
+/// ([`raster::square_segments`] over every square).
+#[cfg(test)]
+fn contour_segments(
     values: &[f64],
     nx: usize,
     ny: usize,
-    [cx, cy]: [f64; 2],
+    cell: [f64; 2],
     level: f64,
-) -> Vec<[[f64; 2]; 2]> {
+) -> Vec<Segment> {
     let at = |i: usize, j: usize| values[i * ny + j];
-    let centre = |i: usize, j: usize| [(i as f64 + 0.5) * cx, (j as f64 + 0.5) * cy];
-    let mut out = Vec::new();
-    for i in 0..nx.saturating_sub(1) {
-        for j in 0..ny.saturating_sub(1) {
-            // Corners counter-clockwise from the lower left.
-            let corners = [(i, j), (i + 1, j), (i + 1, j + 1), (i, j + 1)];
-            let v = corners.map(|(a, b)| at(a, b));
-            if v.iter().any(|x| !x.is_finite()) {
-                continue;
-            }
-            let above = v.map(|x| x >= level);
-            // Crossings on edges k = (corner k, corner k + 1).
-            let mut cross: Vec<(usize, [f64; 2])> = Vec::with_capacity(4);
-            for k in 0..4 {
-                let l = (k + 1) % 4;
-                if above[k] != above[l] {
-                    let t = (level - v[k]) / (v[l] - v[k]);
-                    let (p, q) = (
-                        centre(corners[k].0, corners[k].1),
-                        centre(corners[l].0, corners[l].1),
-                    );
-                    cross.push((k, [p[0] + t * (q[0] - p[0]), p[1] + t * (q[1] - p[1])]));
-                }
-            }
-            match cross.len() {
-                2 => out.push([cross[0].1, cross[1].1]),
-                4 => {
-                    // Saddle: the mean decides whether corner 0's side joins edges 3–0 or
-                    // 0–1 with their neighbours.
-                    let mean = v.iter().sum::<f64>() / 4.0;
-                    if (mean >= level) == above[0] {
-                        out.push([cross[0].1, cross[1].1]);
-                        out.push([cross[2].1, cross[3].1]);
-                    } else {
-                        out.push([cross[1].1, cross[2].1]);
-                        out.push([cross[3].1, cross[0].1]);
-                    }
-                }
-                _ => {}
-            }
-        }
-    }
-    out
+    raster::square_segments(at, 0..nx.saturating_sub(1), ny, cell, level)
 }
 
 type Chart<'a, 'b> = ChartContext<

@@ -2,8 +2,8 @@
 //!
 //! Markers are owned by the rank whose slab holds them, so which rank holds which marker
 //! changes with the rank count. Writing them sorted by their unique global id makes the file
-//! the same for any rank count. Markers are few (hundreds per particle), so every rank gathers
-//! all of them and rank 0 writes.
+//! the same for any rank count. Only when a file is written, rank 0 gathers them and writes;
+//! the other ranks learn only their number.
 
 use super::error::OutputError;
 use super::h5file::{broadcast_text, check_name, Attributes, ParallelFile};
@@ -26,9 +26,12 @@ pub struct MarkerData<'a> {
     pub quantities: Vec<MarkerQuantity<'a>>,
 }
 
-/// All markers, sorted by id: ids, positions (2 per marker), `(name, unit, k, values)`.
+/// All markers on rank 0, sorted by id: ids, positions (2 per marker), `(name, unit, k,
+/// values)`; on the other ranks the vectors are empty and only `count` is set.
 #[derive(Debug, Clone, PartialEq)]
 pub struct GatheredMarkers {
+    /// Number of markers on all ranks (the same on every rank).
+    pub count: usize,
     pub ids: Vec<u64>,
     pub positions: Vec<f64>,
     pub quantities: Vec<(String, String, usize, Vec<f64>)>,
@@ -65,7 +68,7 @@ fn check_local(m: &MarkerData) -> Result<(), OutputError> {
     Ok(())
 }
 
-/// Gathers every rank's markers onto all ranks and sorts them by id.
+/// Gathers every rank's markers onto rank 0 and sorts them by id there.
 pub fn gather(comm: &Comm, m: &MarkerData) -> Result<GatheredMarkers, OutputError> {
     comm.agree(check_local(m), || {
         OutputError::OtherRank("checking the markers to write".into())
@@ -87,21 +90,29 @@ pub fn gather(comm: &Comm, m: &MarkerData) -> Result<GatheredMarkers, OutputErro
         },
         || OutputError::OtherRank("checking the marker quantities".into()),
     )?;
-    let ids = comm.all_gather_u64(m.ids);
-    let pos = comm.all_gather_f64(m.positions);
+    let ids = comm.gather_u64_to(0, m.ids);
+    let pos = comm.gather_f64_to(0, m.positions);
     let mut order: Vec<usize> = (0..ids.len()).collect();
     order.sort_by_key(|&i| ids[i]);
-    if let Some(w) = order.windows(2).find(|w| ids[w[0]] == ids[w[1]]) {
-        return Err(OutputError::invalid(format!(
-            "marker id {} is held by two markers",
-            ids[w[0]]
-        )));
-    }
+    let twice = order
+        .windows(2)
+        .find(|w| ids[w[0]] == ids[w[1]])
+        .map(|w| ids[w[0]]);
+    comm.agree(
+        match twice {
+            Some(id) => Err(OutputError::invalid(format!(
+                "marker id {id} is held by two markers"
+            ))),
+            None => Ok(()),
+        },
+        || OutputError::OtherRank("checking the marker ids".into()),
+    )?;
+    let count = comm.sum_u64(m.ids.len() as u64) as usize;
     let quantities = m
         .quantities
         .iter()
         .map(|q| {
-            let all = comm.all_gather_f64(q.values);
+            let all = comm.gather_f64_to(0, q.values);
             let k = q.components;
             let sorted = order
                 .iter()
@@ -111,6 +122,7 @@ pub fn gather(comm: &Comm, m: &MarkerData) -> Result<GatheredMarkers, OutputErro
         })
         .collect();
     Ok(GatheredMarkers {
+        count,
         ids: order.iter().map(|&i| ids[i]).collect(),
         positions: order
             .iter()
@@ -125,7 +137,7 @@ pub fn write(file: &ParallelFile, m: &GatheredMarkers) -> Result<(), OutputError
     let g = file.group(file.root(), "markers")?;
     let names: Vec<&str> = m.quantities.iter().map(|q| q.0.as_str()).collect();
     g.attr_str("names", &names.join(","))?;
-    let n = m.ids.len();
+    let n = m.count;
     file.replicated(&g, "id", &[n], &m.ids)?;
     let ds = file.replicated(&g, "position", &[n, 2], &m.positions)?;
     ds.attr_str("unit", "m")?;

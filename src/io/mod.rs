@@ -9,8 +9,9 @@
 //!   `h5diff --exclude-path /run`. Files appear atomically (`.tmp`, then rename).
 //! - [`xdmf_document`]: the XDMF 3 file over a series (ParaView: open `fields.xmf`).
 //! - [`plot_field`], [`plot_lines`]: PNG figures (colour map with bar, particle outlines,
-//!   arrows; line plots) from global data; [`plot_cell_field`] gathers a distributed cell
-//!   field and per-rank arrows and draws on rank 0.
+//!   arrows; line plots) from global data; [`plot_cell_field`] resamples a distributed cell
+//!   field to pixels on the ranks that own it, and rank 0 draws from the pixels, the contour
+//!   segments and the arrows it receives.
 //!
 //! File layout, units and comparisons are documented in `docs/output.md`.
 
@@ -22,6 +23,7 @@ mod h5file;
 mod lineplot;
 mod markers;
 mod picture;
+mod raster;
 mod resume;
 mod series;
 mod snapshot;

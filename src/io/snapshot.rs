@@ -205,7 +205,7 @@ pub fn write_snapshot(
         None => None,
     };
     if let Some(m) = &markers {
-        layout.markers = m.ids.len();
+        layout.markers = m.count;
         layout.marker_quantities = m.quantities.iter().map(|q| (q.0.clone(), q.2)).collect();
     }
 

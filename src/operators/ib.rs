@@ -11,46 +11,59 @@
 //! from the wall, `v(−k) = −v(k)` with `v(0) = 0` on it) and spreading folds image
 //! contributions back with the opposite sign.
 //!
-//! Markers are regenerated from the replicated particle state each evaluation; the marker with
-//! global index m belongs to the rank whose slab holds its cell column `⌊X_m/h⌋` (periodic
-//! wrap). Owners spread into their owned and ghost columns and `accumulate_halo` adds the
-//! ghosts to their owners. To make that sum independent of the addition order, every
-//! contribution is rounded to a multiple of `q = 2^(⌈log2 B⌉ − 50)`, `B = Σ_m |F_m|` (the
-//! kernel weights sum to one, so `B` bounds any grid value): all partial sums are then exact
-//! in f64 and the spread field is bitwise the same on any rank count. Interpolated values are
-//! gathered into global index order on every rank.
+//! A cloud holds only the markers this rank owns: the marker at `X_m` belongs to the rank
+//! whose slab holds its cell column `⌊X_m/h⌋` (periodic wrap). Owners spread into their owned
+//! and ghost columns and `accumulate_halo` adds the ghosts to their owners; interpolation
+//! reads the owned and ghost columns after `fill_halo`. The fields' ghost layer covers the
+//! kernel's reach, so no marker needs a ghost copy. To make the spread sum independent of the
+//! addition order, every contribution is rounded to a multiple of
+//! `q = 2^(⌈log2 B⌉ − 50)`, `B = Σ_m |F_m|` over all markers (an exact sum over the ranks;
+//! the kernel weights sum to one, so `B` bounds any grid value): all partial sums are then
+//! exact in f64 and the spread field is bitwise the same on any rank count. Interpolated
+//! values stay with their markers' owner: nothing here grows with the total marker count.
 
 use super::delta::{stencil, SUPPORT};
 use crate::geometry::Vec2;
 use crate::grid::SlabGrid;
 use decomposition::{Comm, Field};
 
-/// Markers (global list, replicated) and those this rank owns.
+/// The markers this rank owns, in the caller's order.
 #[derive(Debug, Clone)]
 pub struct MarkerCloud {
-    /// Positions, metres, in global index order.
+    /// Positions, metres.
     pub pos: Vec<Vec2>,
-    owned: Vec<usize>,
     h: f64,
     width: f64,
 }
 
+/// The cell column that owns a marker at x (metres), periodic wrap.
+pub fn owner_column(slab: &SlabGrid, x: f64) -> usize {
+    let (h, nx) = (slab.grid.h, slab.grid.nx as isize);
+    ((x / h).floor() as isize).rem_euclid(nx) as usize
+}
+
 impl MarkerCloud {
-    pub fn new(slab: &SlabGrid, pos: Vec<Vec2>) -> Self {
-        let (h, nx) = (slab.grid.h, slab.grid.nx as isize);
+    /// The markers of `pos` (a list every rank holds) that this rank owns, and their indices
+    /// in `pos`.
+    pub fn owned_of(slab: &SlabGrid, pos: &[Vec2]) -> (Self, Vec<usize>) {
         let mine = slab.partition.range(slab.rank);
-        let width = slab.grid.width;
-        let owned = (0..pos.len())
-            .filter(|&m| {
-                let c = ((pos[m][0] / h).floor() as isize).rem_euclid(nx) as usize;
-                mine.contains(&c)
-            })
+        let owned: Vec<usize> = (0..pos.len())
+            .filter(|&m| mine.contains(&owner_column(slab, pos[m][0])))
             .collect();
+        let cloud = Self::from_owned(slab, owned.iter().map(|&m| pos[m]).collect());
+        (cloud, owned)
+    }
+
+    /// A cloud of markers this rank owns (each `owner_column` in its slab).
+    pub fn from_owned(slab: &SlabGrid, pos: Vec<Vec2>) -> Self {
+        debug_assert!(pos.iter().all(|p| slab
+            .partition
+            .range(slab.rank)
+            .contains(&owner_column(slab, p[0]))));
         Self {
             pos,
-            owned,
-            h,
-            width,
+            h: slab.grid.h,
+            width: slab.grid.width,
         }
     }
 
@@ -62,11 +75,6 @@ impl MarkerCloud {
         self.pos.is_empty()
     }
 
-    /// Indices of the markers owned here.
-    pub fn owned(&self) -> &[usize] {
-        &self.owned
-    }
-
     /// Grid coordinates of marker m for u (`dx = 0, dy = ½`) or v (`dx = ½, dy = 0`), with x
     /// kept next to the owner's cell column.
     fn coords(&self, m: usize, dx: f64, dy: f64) -> (f64, f64) {
@@ -75,18 +83,24 @@ impl MarkerCloud {
     }
 
     /// `(fu, fv) = S F` in grid units (force per cell, N/m), walls folded; fields overwritten.
+    /// `forces` are those of this rank's markers. Collective.
     pub fn spread(&self, comm: &Comm, forces: &[Vec2], fu: &mut Field, fv: &mut Field) {
         assert_eq!(forces.len(), self.pos.len());
+        let abs: Vec<f64> = forces
+            .iter()
+            .flat_map(|f| [f[0].abs(), f[1].abs()])
+            .collect();
+        let bounds = comm.exact_sums(&abs, 2);
         for (c, (field, dx, dy)) in [(fu, 0.0, 0.5), (fv, 0.5, 0.0)].into_iter().enumerate() {
             field.fill(0.0);
-            let bound: f64 = forces.iter().map(|f| f[c].abs()).sum();
+            let bound = bounds[c];
             if bound > 0.0 && bound.is_finite() {
                 let q = 2f64.powi(bound.log2().ceil() as i32 + 1 - 50);
                 let inv_q = 1.0 / q;
-                for &m in &self.owned {
+                for (m, f) in forces.iter().enumerate() {
                     let (sx, sy) = self.coords(m, dx, dy);
                     let ((bx, wx), (by, wy)) = (stencil(sx), stencil(sy));
-                    let fm = forces[m][c];
+                    let fm = f[c];
                     for a in 0..SUPPORT {
                         for b in 0..SUPPORT {
                             let w = (fm * wx[a] * wy[b] * inv_q).round() * q;
@@ -100,15 +114,13 @@ impl MarkerCloud {
         }
     }
 
-    /// Velocities at the markers, in global index order on every rank (fills the fields'
-    /// wall images and halos).
+    /// Velocities at this rank's markers (fills the fields' wall images and halos).
     pub fn interpolate(&self, comm: &Comm, u: &mut Field, v: &mut Field) -> Vec<Vec2> {
-        let mut local = Vec::with_capacity(3 * self.owned.len());
-        let mut vals = vec![[0.0; 2]; self.owned.len()];
+        let mut vals = vec![[0.0; 2]; self.pos.len()];
         for (c, (field, dx, dy)) in [(u, 0.0, 0.5), (v, 0.5, 0.0)].into_iter().enumerate() {
             fill_wall_images(field, c == 1);
             field.fill_halo(comm);
-            for (k, &m) in self.owned.iter().enumerate() {
+            for (m, val) in vals.iter_mut().enumerate() {
                 let (sx, sy) = self.coords(m, dx, dy);
                 let ((bx, wx), (by, wy)) = (stencil(sx), stencil(sy));
                 let mut s = 0.0;
@@ -117,18 +129,10 @@ impl MarkerCloud {
                         s += field[(bx + a as isize, by + b as isize)] * wx[a] * wy[b];
                     }
                 }
-                vals[k][c] = s;
+                val[c] = s;
             }
         }
-        for (k, &m) in self.owned.iter().enumerate() {
-            local.extend_from_slice(&[m as f64, vals[k][0], vals[k][1]]);
-        }
-        let all = comm.all_gather_f64(&local);
-        let mut out = vec![[0.0; 2]; self.pos.len()];
-        for t in all.chunks_exact(3) {
-            out[t[0] as usize] = [t[1], t[2]];
-        }
-        out
+        vals
     }
 }
 

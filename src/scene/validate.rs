@@ -43,6 +43,15 @@ pub const MAX_ITERATIONS: i64 = 10_000;
 /// Longest GMRES restart length: modified Gram–Schmidt keeps a basis orthogonal to a few
 /// hundred vectors, and each electric vector is a whole grid field.
 pub const MAX_RESTART: i64 = 1000;
+/// Default relative tolerance of the electric interface system. With
+/// [`DEFAULT_FLUID_TOLERANCE`], case 2c to 5 s at 256² moves by at most 1.4e-4 of the
+/// distance travelled and 0.0004° from its run at 1e-7 / 1e-8, 8 times less than that run's
+/// largest deviation from its quarter-step reference (docs/performance.md, "Solver
+/// tolerances and warm starts matched to the step").
+pub const DEFAULT_ELECTRIC_TOLERANCE: f64 = 1e-5;
+/// Default relative tolerance of the rigid-body constraint system (each Stokes solve goes
+/// 100x tighter).
+pub const DEFAULT_FLUID_TOLERANCE: f64 = 1e-6;
 /// Default GMRES restart length of the electric interface system (each basis vector holds
 /// a grid field; cold solves of the paper's cases take 5–9 iterations, of 256 particles 11).
 pub const DEFAULT_ELECTRIC_RESTART: i64 = 12;
@@ -234,11 +243,12 @@ fn fluid(c: &mut Checker, f: Option<&RawFluid>) -> Option<FluidParams> {
     )
 }
 
-/// `[fluid] coupling`, the multiblob method by default: the interface method is far more
-/// accurate (docs/hydrodynamics.md §11) but, measured, its constraint solve stalls at a 1e-6
-/// residual for particles of 3.4 cells radius (16 circles, 256² of a 300 µm box) and costs
-/// 7.8x the multiblob's per evaluation on inputs/examples/chains_256.toml (113 against 40
-/// constraint iterations), so it is chosen by the scene until both are mended.
+/// `[fluid] coupling`, the multiblob method by default. The interface method is far more
+/// accurate (docs/hydrodynamics.md §11); it was left to the scene because its constraint
+/// solve stalled for particles of 3.4 cells radius and cost 7.6x the multiblob's per
+/// evaluation on inputs/examples/chains_256.toml. With `sharp::control_count` and the faster
+/// geometry it converges there in 15 and 21 iterations and costs 0.86–0.98x (§11, *Small
+/// particles*); switching the default is a change of its own.
 fn coupling(f: Option<&RawFluid>) -> HydroMethod {
     match f.and_then(|f| f.coupling) {
         Some(RawCoupling::Interface) => HydroMethod::Interface,
@@ -424,8 +434,18 @@ fn solver(c: &mut Checker, s: Option<&RawSolver>) -> Option<SolverParams> {
             None
         }
     };
-    let et = tolerance(c, "solver.electric_tolerance", s.electric_tolerance, 1e-7);
-    let ft = tolerance(c, "solver.fluid_tolerance", s.fluid_tolerance, 1e-8);
+    let et = tolerance(
+        c,
+        "solver.electric_tolerance",
+        s.electric_tolerance,
+        DEFAULT_ELECTRIC_TOLERANCE,
+    );
+    let ft = tolerance(
+        c,
+        "solver.fluid_tolerance",
+        s.fluid_tolerance,
+        DEFAULT_FLUID_TOLERANCE,
+    );
     let it = c.count(
         "solver.max_iterations",
         s.max_iterations.unwrap_or(500),

@@ -316,6 +316,32 @@ impl Space<Vec<f64>> for LocalSpace {
     }
 }
 
+/// [`Space`] of plain vectors distributed over the ranks (each rank holds its own entries,
+/// e.g. the marker forces of the markers it owns): inner products are exact sums
+/// ([`decomposition::ExactSum`], one integer reduction), so they are bitwise the same for any
+/// rank count and any distribution of the entries. Entry-wise operations are local.
+pub struct ExactSpace<'a> {
+    pub comm: &'a Comm,
+}
+
+impl Space<Vec<f64>> for ExactSpace<'_> {
+    fn dot(&self, a: &Vec<f64>, b: &Vec<f64>) -> f64 {
+        self.comm.exact_dot(a, b)
+    }
+    fn axpy(&self, alpha: f64, x: &Vec<f64>, y: &mut Vec<f64>) {
+        LocalSpace.axpy(alpha, x, y)
+    }
+    fn scale(&self, alpha: f64, x: &mut Vec<f64>) {
+        LocalSpace.scale(alpha, x)
+    }
+    fn zeros_like(&self, like: &Vec<f64>) -> Vec<f64> {
+        LocalSpace.zeros_like(like)
+    }
+    fn normalize(&self, x: &mut Vec<f64>, norm: f64) {
+        LocalSpace.normalize(x, norm)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

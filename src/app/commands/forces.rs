@@ -71,8 +71,8 @@ fn write_fields(
         })
         .collect();
     let particles = ParticleRecord::all(&states, &evals);
-    // Markers are replicated: rank 0 hands them all to the (sorting, gathering) writer.
-    let mine: &[_] = if comm.is_root() { &sol.markers } else { &[] };
+    // Each rank hands its own markers to the writer, which gathers them on rank 0.
+    let mine: &[_] = &sol.markers;
     let ids: Vec<u64> = mine
         .iter()
         .map(|m| ((m.particle as u64) << 32) | m.index as u64)

@@ -120,9 +120,10 @@ pub fn draw_field(
     view: Option<[f64; 4]>,
 ) -> Result<(), Error> {
     let outlines: Vec<Outline> = particles.iter().map(Outline::of_particle).collect();
-    // Markers are replicated: rank 0's copy is drawn.
+    // The markers come to rank 0, which draws, only for the picture.
+    let markers = crate::physics::electrostatics::mst::gather_records(comm, &sol.markers);
     let (arrows, arrow_length) = if comm.is_root() {
-        arrows::traction_arrows(particles, &sol.markers, 4)
+        arrows::traction_arrows(particles, &markers, 4)
     } else {
         (Vec::new(), 0.0)
     };

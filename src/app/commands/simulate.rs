@@ -267,8 +267,8 @@ fn write_snapshot(
         FieldData::new("p", "Pa", &hy.p),
     ];
     let particles = ParticleRecord::all(states, evals);
-    // Electric markers are replicated: rank 0 hands them to the gathering writer.
-    let mine: &[_] = if comm.is_root() { &el.markers } else { &[] };
+    // Each rank hands its own markers to the writer, which gathers them on rank 0.
+    let mine: &[_] = &el.markers;
     let ids: Vec<u64> = mine
         .iter()
         .map(|m| ((m.particle as u64) << 32) | m.index as u64)

@@ -38,13 +38,19 @@ impl ArcLength {
             .collect();
         FftPlanner::new().plan_fft_forward(n).process(&mut c);
         let s = 1.0 / n as f64;
-        let ab = (1..n / 2)
+        let a0 = c[0].re * s;
+        let mut ab: Vec<(f64, f64)> = (1..n / 2)
             .map(|k| (2.0 * c[k].re * s, -2.0 * c[k].im * s))
             .collect();
-        Self {
-            a0: c[0].re * s,
-            ab,
-        }
+        // Drop the trailing harmonics at rounding level (all of a circle's; a 2:1 ellipse
+        // keeps about 30): `s(t)` is evaluated for every crossed row term, and summing 511
+        // sines there dominated building the geometry of hundreds of bodies.
+        let keep = ab
+            .iter()
+            .rposition(|(a, b)| a.abs() + b.abs() > 1e-15 * a0)
+            .map_or(0, |k| k + 1);
+        ab.truncate(keep);
+        Self { a0, ab }
     }
 
     /// The perimeter.

@@ -19,7 +19,7 @@ pub fn electric_field(
     let h = g.h;
     let u = &sol.potential;
     let geo = &sol.geometry;
-    let (qs, dq) = geo.per_particle(&sol.q);
+    let (qs, dq) = (&sol.q_near, &sol.dq_near);
     let mut fix: HashMap<(isize, isize, isize, isize), f64> = HashMap::new();
     // Which owned cells have a fix in which direction: the few cells next to an interface
     // consult the map, the rest of the grid never hashes.

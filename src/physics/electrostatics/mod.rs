@@ -12,6 +12,7 @@
 
 mod fields;
 pub mod geometry;
+pub mod jumps;
 pub mod mst;
 mod report;
 pub mod resolution;
@@ -20,7 +21,7 @@ mod solver;
 
 pub use fields::electric_field;
 pub use report::{ForcesReport, GridReport, ParticleReport};
-pub use solver::{ElectricSolver, PotentialSolution, GHOST};
+pub use solver::{ElectricSolver, InterfaceTraffic, PotentialSolution, WarmState, GHOST};
 
 use crate::grid::SlabGrid;
 use crate::physics::{ElectricParams, FluidParams, Particle};
@@ -146,11 +147,18 @@ pub struct ElectricSolution {
     pub field_x: Field,
     pub field_y: Field,
     pub field_magnitude: Field,
-    /// Every boundary marker (replicated, ordered by particle and index).
+    /// This rank's boundary markers, ordered by particle and index (all of them on one
+    /// rank); [`mst::gather_records`] brings every rank's to rank 0 for an output.
     pub markers: Vec<MarkerRecord>,
     /// Interface GMRES iterations and total multigrid-FGMRES iterations.
     pub iterations: usize,
     pub poisson_iterations: usize,
+    /// Bytes this rank sent for the particles' part of the solve: the distributed jumps
+    /// ([`PotentialSolution::interface_traffic`]) and the forces (the per-particle sums of
+    /// the surface and contour integrals). Without a replicated gather both are bounded by
+    /// the points near slab edges and a few numbers per particle (docs/decomposition.md).
+    pub interface_traffic: InterfaceTraffic,
+    pub force_bytes: u64,
     pub residual: f64,
     pub wall_time: f64,
 }
@@ -167,8 +175,16 @@ impl ElectricSolver {
         let t0 = Instant::now();
         let sol = self.solve_potential(comm, particles)?;
         let eps = fluid.permittivity();
-        let (surf, markers) =
-            mst::surface_forces(comm, &sol.geometry, &sol.potential, &sol.q, particles, eps);
+        let before = comm.times().bytes_sent;
+        let (surf, markers) = mst::surface_forces(
+            comm,
+            &sol.geometry,
+            &sol.potential,
+            &sol.q_near,
+            &sol.dq_near,
+            particles,
+            eps,
+        );
         let g = &self.slab.grid;
         let (contour, delta) = if self.opts.contour {
             let delta: Vec<f64> = (0..particles.len())
@@ -191,6 +207,7 @@ impl ElectricSolver {
                 vec![f64::NAN; particles.len()],
             )
         };
+        let force_bytes = comm.times().bytes_sent - before;
         let forces = surf
             .iter()
             .zip(&contour)
@@ -213,6 +230,8 @@ impl ElectricSolver {
             markers,
             iterations: sol.iterations,
             poisson_iterations: sol.poisson_iterations,
+            interface_traffic: sol.interface_traffic,
+            force_bytes,
             residual: sol.residual,
             wall_time: t0.elapsed().as_secs_f64(),
         })

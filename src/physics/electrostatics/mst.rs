@@ -9,9 +9,10 @@
 //! closed curves). Since `div T = 0` in the uniform fluid, the same force and torque follow
 //! from any fluid contour enclosing particle k alone: the cross-check integrates over the
 //! offset curve `X(t) + δ n(t)` (`ds = |X'|(1 + κ δ) dt`) with E from fluid-only fits.
-//! Per-marker contributions are computed on the rank that owns the marker and summed in
-//! global marker-id order ([`Comm::keyed_sums`]), so the result is independent of the
-//! decomposition.
+//! Per-marker contributions are computed on the rank that owns the marker and sent to the
+//! particle's owner, which sums them in marker-id order ([`Comm::owner_sums`]), so the
+//! result is independent of the decomposition. The marker records stay where they were
+//! computed; [`gather_records`] brings them to rank 0 only when an output asks for them.
 
 use super::geometry::{owner_column, InterfaceGeometry};
 use crate::geometry::Vec2;
@@ -49,21 +50,43 @@ pub struct MarkerRecord {
 
 const RECORD: usize = 13;
 
+impl MarkerRecord {
+    /// The record as `RECORD` doubles (indices stored exactly: they are far below 2⁵³).
+    fn flat(&self) -> [f64; RECORD] {
+        [
+            self.particle as f64,
+            self.index as f64,
+            self.position[0],
+            self.position[1],
+            self.normal[0],
+            self.normal[1],
+            self.weight,
+            self.field_fluid[0],
+            self.field_fluid[1],
+            self.field_particle[0],
+            self.field_particle[1],
+            self.traction[0],
+            self.traction[1],
+        ]
+    }
+}
+
 fn key(k: usize, m: usize) -> u64 {
     ((k as u64) << 32) | m as u64
 }
 
-/// Force `[Fx, Fy]` and torque per particle from the surface traction, and every marker
-/// (replicated on all ranks, ordered by particle then index).
+/// Force `[Fx, Fy]` and torque per particle from the surface traction (replicated), and the
+/// records of this rank's markers (ordered by particle then index). `qs`, `dq`: `(q_k,
+/// dq_k/dt)` per particle where this rank reads them.
 pub fn surface_forces(
     comm: &Comm,
     geo: &InterfaceGeometry,
     potential: &Field,
-    q: &[f64],
+    qs: &[Vec<f64>],
+    dq: &[Vec<f64>],
     particles: &[Particle],
     eps: f64,
 ) -> (Vec<[f64; 3]>, Vec<MarkerRecord>) {
-    let (qs, dq) = geo.per_particle(q);
     let (mut keys, mut bins, mut vals, mut recs) = (vec![], vec![], vec![], vec![]);
     for f in &geo.fits {
         let (k, m) = (f.particle, f.index);
@@ -79,26 +102,29 @@ pub fn surface_forces(
         keys.push(key(k, m));
         bins.push(k);
         vals.extend([w * tn[0], w * tn[1], w * (r[0] * tn[1] - r[1] * tn[0])]);
-        recs.extend([
-            k as f64,
-            m as f64,
-            mk.x[0],
-            mk.x[1],
-            mk.normal[0],
-            mk.normal[1],
-            w,
-            ef[0],
-            ef[1],
-            ep[0],
-            ep[1],
-            tn[0],
-            tn[1],
-        ]);
+        recs.push(MarkerRecord {
+            particle: k,
+            index: m,
+            position: mk.x,
+            normal: mk.normal,
+            weight: w,
+            field_fluid: ef,
+            field_particle: ep,
+            traction: tn,
+        });
     }
-    let sums = comm.keyed_sums(&keys, &bins, &vals, 3, particles.len());
+    let sums = comm.owner_sums(&keys, &bins, &vals, 3, &geo.owners);
     let forces = sums.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect();
-    let all = comm.all_gather_f64(&recs);
-    let mut markers: Vec<MarkerRecord> = all
+    recs.sort_by_key(|m| key(m.particle, m.index));
+    (forces, recs)
+}
+
+/// Every rank's marker records on rank 0, ordered by particle then index (empty on the other
+/// ranks). Collective; for outputs only.
+pub fn gather_records(comm: &Comm, local: &[MarkerRecord]) -> Vec<MarkerRecord> {
+    let flat: Vec<f64> = local.iter().flat_map(MarkerRecord::flat).collect();
+    let mut markers: Vec<MarkerRecord> = comm
+        .gather_f64_to(0, &flat)
         .chunks_exact(RECORD)
         .map(|r| MarkerRecord {
             particle: r[0] as usize,
@@ -112,7 +138,7 @@ pub fn surface_forces(
         })
         .collect();
     markers.sort_by_key(|m| key(m.particle, m.index));
-    (forces, markers)
+    markers
 }
 
 /// Offset of the cross-check contour from particle k: half the gap to the nearest other
@@ -176,6 +202,6 @@ pub fn contour_forces(
             vals.extend(vals3);
         }
     }
-    let sums = comm.keyed_sums(&keys, &bins, &vals, 3, particles.len());
+    let sums = comm.owner_sums(&keys, &bins, &vals, 3, &geo.owners);
     sums.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect()
 }

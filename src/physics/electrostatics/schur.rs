@@ -11,23 +11,29 @@
 //! passenger, the potential `φ_q` it induces, so the solution is assembled without a final
 //! Poisson solve (GMRES is [`crate::solvers::krylov::fgmres_inexact`]): the preconditioner slot computes `z = (v, Δ_h⁻¹ C(v))`, and the operator
 //! reads `φ_q` from `z`.
+//!
+//! `q` is distributed by control point ([`super::jumps`]): each rank holds the jumps of the
+//! control points in its slab. Dot products add the products exactly (`Comm::exact_dot`, one
+//! integer reduction of 71 words), so GMRES takes bitwise the same steps on any rank count.
 
 use crate::solvers::krylov::Space;
-use decomposition::Field;
+use decomposition::{Comm, Field};
 
-/// A jump vector (replicated on every rank) with, in solution space, its potential.
+/// This rank's part of a jump vector with, in solution space, its potential.
 #[derive(Debug, Clone)]
 pub struct Augmented {
     pub q: Vec<f64>,
     pub u: Option<Field>,
 }
 
-/// Dot products over `q` only (replicated, so identical on every rank).
-pub struct AugmentedSpace;
+/// Dot products over `q` only, exact over the ranks.
+pub struct AugmentedSpace<'a> {
+    pub comm: &'a Comm,
+}
 
-impl Space<Augmented> for AugmentedSpace {
+impl Space<Augmented> for AugmentedSpace<'_> {
     fn dot(&self, a: &Augmented, b: &Augmented) -> f64 {
-        a.q.iter().zip(&b.q).map(|(x, y)| x * y).sum()
+        self.comm.exact_dot(&a.q, &b.q)
     }
     fn axpy(&self, alpha: f64, x: &Augmented, y: &mut Augmented) {
         y.q.iter_mut().zip(&x.q).for_each(|(a, b)| *a += alpha * b);

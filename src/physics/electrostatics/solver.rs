@@ -10,22 +10,95 @@ use crate::physics::{check_conductivity, ElectricParams, FluidParams, Particle};
 use crate::solvers::krylov::{fgmres_inexact, KrylovParams, KrylovReport};
 use crate::solvers::multigrid::{Multigrid, YBoundary};
 use decomposition::{Comm, Field, Layout, Stagger};
+use std::cell::Cell;
+use std::collections::BTreeMap;
 use std::sync::Arc;
 
 /// Ghost columns of the potential: the widest fit stencil reaches 4 columns.
 pub const GHOST: usize = 5;
+
+/// Keys of the charge parts in the per-particle sums: above every control-point index.
+const COLUMN_KEYS: u64 = 1 << 32;
+
+/// A view of the warm-start state for a checkpoint ([`ElectricSolver::warm_state`]).
+pub struct WarmState<'a> {
+    /// Control points per particle.
+    pub counts: &'a [usize],
+    /// Global indices (ascending) and jumps of this rank's control points.
+    pub ids: &'a [u64],
+    pub q: &'a [f64],
+    /// This rank's slab of the particle-induced potential.
+    pub potential: &'a Field,
+}
+
+/// What the next solve starts from: control-point counts per particle, the jumps this rank
+/// holds (by global index) and this rank's slab of the potential `φ_q` they induce.
+struct Warm {
+    counts: Vec<usize>,
+    ids: Vec<u64>,
+    q: Vec<f64>,
+    u: Field,
+}
+
+impl Warm {
+    /// The jumps moved to the owners of their control points under `geo` (particles move
+    /// between solves), in the order of this rank's control points, with the potential;
+    /// `None` on every rank if some control point found no jump. Collective.
+    fn moved_to(self, comm: &Comm, geo: &InterfaceGeometry) -> Option<(Vec<f64>, Field)> {
+        let dest: Vec<usize> = self
+            .ids
+            .iter()
+            .map(|&id| geo.control_owner(id as usize))
+            .collect();
+        let (ids, vals) = comm.send_to(&self.ids, &self.q, 1, &dest);
+        let owned: Vec<u64> = geo
+            .jumps
+            .owned()
+            .iter()
+            .map(|&(k, m)| (geo.offsets[k] + m) as u64)
+            .collect();
+        let mut q = vec![f64::NAN; owned.len()];
+        let mut placed = 0;
+        for (id, v) in ids.iter().zip(vals) {
+            if let Ok(i) = owned.binary_search(id) {
+                q[i] = v;
+                placed += 1;
+            }
+        }
+        let complete = placed == owned.len() && ids.len() == owned.len();
+        (!comm.any(!complete)).then_some((q, self.u))
+    }
+}
 
 /// The converged augmented solve.
 pub struct PotentialSolution {
     pub geometry: InterfaceGeometry,
     /// Potential φ (halo filled).
     pub potential: Field,
-    /// Flat jump `q` over all control points.
+    /// The jump `q` at this rank's control points (in the order of its fits).
     pub q: Vec<f64>,
+    /// `(q_k, dq_k/dt)` per particle where this rank reads them
+    /// ([`super::jumps::JumpLayout::expand`]).
+    pub q_near: Vec<Vec<f64>>,
+    pub dq_near: Vec<Vec<f64>>,
     pub iterations: usize,
     pub poisson_iterations: usize,
     /// Relative residual of the interface system.
     pub residual: f64,
+    /// Bytes this rank sent for the distributed jumps (not the Poisson solves nor the dot
+    /// products).
+    pub interface_traffic: InterfaceTraffic,
+}
+
+/// Bytes one rank sent for the distributed jumps `q` in one solve, and how often.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct InterfaceTraffic {
+    /// Interface residuals `R(q, u)`: ghost jumps and the per-particle sums.
+    pub residual_bytes: u64,
+    pub residuals: u64,
+    /// Jumps read for a correction right-hand side or the outputs: ghost jumps only.
+    pub expand_bytes: u64,
+    pub expansions: u64,
 }
 
 pub struct ElectricSolver {
@@ -36,9 +109,11 @@ pub struct ElectricSolver {
     pub opts: ElectricOptions,
     /// Potential of the electrodes (or exact boundary data) alone.
     boundary_solution: Field,
-    /// Warm-start state of the last solve: control-point counts, q and φ_q.
-    warm: Option<(Vec<usize>, Vec<f64>, Field)>,
+    /// Warm-start state of the last solve.
+    warm: Option<Warm>,
     pub boundary_poisson_iterations: usize,
+    /// Bytes sent for the jumps in the current solve.
+    traffic: Cell<InterfaceTraffic>,
 }
 
 impl ElectricSolver {
@@ -83,6 +158,7 @@ impl ElectricSolver {
             boundary_solution: ub,
             warm: None,
             boundary_poisson_iterations: rep.iterations,
+            traffic: Cell::new(InterfaceTraffic::default()),
         })
     }
 
@@ -91,16 +167,23 @@ impl ElectricSolver {
         self.warm = None;
     }
 
-    /// The warm-start state, for checkpoints: control-point counts per particle, the flat
-    /// jump `q` (replicated) and this rank's slab of the particle-induced potential `φ_q`.
-    /// `None` before the first solve.
-    pub fn warm_state(&self) -> Option<(&[usize], &[f64], &Field)> {
-        self.warm.as_ref().map(|(c, q, u)| (&c[..], &q[..], u))
+    /// The warm-start state, for checkpoints: control-point counts per particle, the global
+    /// indices and jumps `q` of this rank's control points, and this rank's slab of the
+    /// particle-induced potential `φ_q`. `None` before the first solve.
+    pub fn warm_state(&self) -> Option<WarmState<'_>> {
+        self.warm.as_ref().map(|w| WarmState {
+            counts: &w.counts,
+            ids: &w.ids,
+            q: &w.q,
+            potential: &w.u,
+        })
     }
 
-    /// Restores a state from [`ElectricSolver::warm_state`] (`potential` in this solver's
-    /// layout, its owned points set; the halo is filled here), so that a restarted run
-    /// repeats the next solve bit for bit. Collective.
+    /// Restores a state from [`ElectricSolver::warm_state`]: the counts, the jumps of all
+    /// control points by global index, and `potential` in this solver's layout with its
+    /// owned points set (the halo is filled here), so that a restarted run repeats the next
+    /// solve bit for bit. This rank keeps one block of the jumps; the next solve sends each
+    /// to its control point's owner. Collective.
     pub fn restore_warm_state(
         &mut self,
         comm: &Comm,
@@ -116,7 +199,14 @@ impl ElectricSolver {
             )));
         }
         potential.fill_halo(comm);
-        self.warm = Some((counts, q, potential));
+        let (r, p, n) = (comm.rank(), comm.size(), q.len());
+        let block = r * n / p..(r + 1) * n / p;
+        self.warm = Some(Warm {
+            counts,
+            ids: block.clone().map(|i| i as u64).collect(),
+            q: q[block].to_vec(),
+            u: potential,
+        });
         Ok(())
     }
 
@@ -150,9 +240,29 @@ impl ElectricSolver {
         rep.iterations
     }
 
-    fn correction_rhs(&self, geo: &InterfaceGeometry, q: &[f64]) -> Field {
+    /// Counts the bytes `f` sends as a jump expansion's traffic.
+    fn counted<T>(&self, comm: &Comm, f: impl FnOnce() -> T) -> T {
+        let before = comm.times().bytes_sent;
+        let out = f();
+        self.count(false, comm.times().bytes_sent - before);
+        out
+    }
+
+    fn count(&self, residual: bool, sent: u64) {
+        let mut t = self.traffic.get();
+        if residual {
+            t.residual_bytes += sent;
+            t.residuals += 1;
+        } else {
+            t.expand_bytes += sent;
+            t.expansions += 1;
+        }
+        self.traffic.set(t);
+    }
+
+    fn correction_rhs(&self, comm: &Comm, geo: &InterfaceGeometry, q: &[f64]) -> Field {
         let mut rhs = Field::zeros(self.layout.clone());
-        let (qs, dq) = geo.per_particle(q);
+        let (qs, dq) = self.counted(comm, || geo.jumps.expand(comm, &geo.controls, q));
         geo.crossings
             .add_correction(self.slab.grid.h, &geo.controls, &qs, &dq, &mut rhs);
         rhs
@@ -160,30 +270,25 @@ impl ElectricSolver {
 
     /// Discrete net charge of each particle, `Σ_P h² C_P(q)` over the irregular cells of
     /// particle k: by the discrete Gauss law of the 5-point operator it is the net current
-    /// `∮ ∂_n φ ds` through any grid contour enclosing particle k alone. Summed per column in
-    /// global column order, so it does not depend on the decomposition.
-    fn discrete_charge(
+    /// `∮ ∂_n φ ds` through any grid contour enclosing particle k alone. This rank's parts,
+    /// one per owned column and particle crossing it, `((column, particle), part)` in column
+    /// order; the particle's owner adds them in global column order, so the charge does not
+    /// depend on the decomposition.
+    fn charge_parts(
         &self,
-        comm: &Comm,
         geo: &InterfaceGeometry,
         qs: &[Vec<f64>],
         dq: &[Vec<f64>],
-    ) -> Vec<f64> {
-        let np = geo.controls.len();
-        if np == 0 {
-            // No particles, no charges (and no tuples to sum: every rank agrees on `np`).
-            return Vec::new();
-        }
-        let own = self.layout.owned_x();
-        let mut parts = vec![0.0; own.len() * np];
+    ) -> BTreeMap<(usize, usize), f64> {
+        let mut parts = BTreeMap::new();
         for c in &geo.crossings.list {
             let jd = c.jump_data(&geo.controls[c.particle], &qs[c.particle], &dq[c.particle]);
-            parts[(c.cell.0 as usize - own.start) * np + c.particle] += c.sign * jd.jump(c.d);
+            *parts.entry((c.cell.0 as usize, c.particle)).or_insert(0.0) += c.sign * jd.jump(c.d);
         }
-        comm.ordered_sums(&parts, np)
+        parts
     }
 
-    /// Interface residual `R(q, u)` at every control point, replicated on every rank.
+    /// Interface residual `R(q, u)` at this rank's control points (`q` likewise).
     fn interface_residual(
         &self,
         comm: &Comm,
@@ -192,46 +297,49 @@ impl ElectricSolver {
         q: &[f64],
         u: &Field,
     ) -> Vec<f64> {
-        let (qs, dq) = geo.per_particle(q);
+        let before = comm.times().bytes_sent;
+        let (qs, dq) = geo.jumps.expand(comm, &geo.controls, q);
         let sf = self.fluid_conductivity;
-        let mut ids = Vec::with_capacity(geo.fits.len());
-        let mut vals = Vec::with_capacity(geo.fits.len());
+        let mut r = Vec::with_capacity(geo.fits.len());
+        // Per particle, three sums formed on its owner: Σ w R_m in control order, Σ w, and
+        // the net charge in column order (control keys sort before column keys; the +0.0
+        // each item adds to the other sums changes no bit).
+        let (mut keys, mut bins, mut vals) = (vec![], vec![], vec![]);
         for f in &geo.fits {
             let (k, m) = (f.particle, f.index);
             let jd = geo.controls[k].at_control(m, &qs[k], &dq[k]);
             let g = f.fit.eval(u, jd.q, jd.dq_ds);
             let gn = g[1] * jd.normal[0] + g[2] * jd.normal[1];
             let sk = particles[k].conductivity;
-            ids.push((geo.offsets[k] + m) as u64);
-            vals.push((sf * gn - sk * (gn - jd.q)) / (0.5 * (sf + sk)));
+            let rm = (sf * gn - sk * (gn - jd.q)) / (0.5 * (sf + sk));
+            let w = geo.controls[k].markers.markers[m].weight;
+            r.push(rm);
+            keys.push(m as u64);
+            bins.push(k);
+            vals.extend([w * rm, w, 0.0]);
         }
-        let ids = comm.all_gather_u64(&ids);
-        let vals = comm.all_gather_f64(&vals);
-        let mut r = vec![0.0; geo.len()];
-        for (i, v) in ids.iter().zip(&vals) {
-            r[*i as usize] = *v;
+        for ((col, k), part) in self.charge_parts(geo, &qs, &dq) {
+            keys.push(COLUMN_KEYS + col as u64);
+            bins.push(k);
+            vals.extend([0.0, 0.0, part]);
         }
+        let sums = comm.owner_sums(&keys, &bins, &vals, 3, &geo.owners);
         // Replace the weighted mean of the local conditions by the particle's net charge,
         // zero in the continuum. Without it, at σ_k ≫ σ_f the O(h²) errors in ∮ ∂_n φ⁻ are
         // amplified by σ_k/σ_f into a spurious charge. The discrete charge (rather than the
         // flux of the fitted gradients, used before) makes the net current through any
         // enclosing contour vanish for the grid solution itself: measured, it removed the
         // force error Q E of a residual charge Q (3.2% of the ellipse force at 256²).
-        let charge = self.discrete_charge(comm, geo, &qs, &dq);
-        let mut out = vec![0.0; geo.len()];
-        for (k, c) in geo.controls.iter().enumerate() {
-            let range = geo.offsets[k]..geo.offsets[k + 1];
-            let (mut wsum, mut rmean) = (0.0, 0.0);
-            for (m, i) in range.clone().enumerate() {
-                let w = c.markers.markers[m].weight;
-                wsum += w;
-                rmean += w * r[i];
-            }
-            let shift = (charge[k] - rmean) / wsum;
-            for i in range {
-                out[i] = r[i] + shift;
-            }
-        }
+        let out = geo
+            .fits
+            .iter()
+            .zip(r)
+            .map(|(f, rm)| {
+                let s = &sums[3 * f.particle..3 * f.particle + 3];
+                rm + (s[2] - s[0]) / s[1]
+            })
+            .collect();
+        self.count(true, comm.times().bytes_sent - before);
         out
     }
 
@@ -256,32 +364,39 @@ impl ElectricSolver {
     ) -> Result<PotentialSolution, ElectricError> {
         validate(&self.slab, particles)?;
         let geo = InterfaceGeometry::new(
+            comm,
             &self.slab,
             &self.layout,
             particles,
             self.opts.control_spacing,
         )?;
         let counts: Vec<usize> = geo.controls.iter().map(|c| c.len()).collect();
+        self.traffic.set(InterfaceTraffic::default());
         let mut poisson_its = 0;
         let mut failed = false;
         // Right-hand side −R(0, φ_b).
-        let zero = vec![0.0; geo.len()];
+        let zero = vec![0.0; geo.jumps.len()];
         let rb = self.interface_residual(comm, &geo, particles, &zero, &self.boundary_solution);
         let rhs = Augmented {
             q: rb.iter().map(|v| -v).collect(),
             u: None,
         };
         // Initial guess: the previous q, with its potential under the new geometry.
-        let mut x = match self.warm.take() {
-            Some((c, q, mut u)) if c == counts => {
-                let r = self.correction_rhs(&geo, &q);
+        let warm = self
+            .warm
+            .take()
+            .filter(|w| w.counts == counts)
+            .and_then(|w| w.moved_to(comm, &geo));
+        let mut x = match warm {
+            Some((q, mut u)) => {
+                let r = self.correction_rhs(comm, &geo, &q);
                 // Its error stays in the final potential: hold it below the outer tolerance.
                 let tol = self.inner_tolerance(0.2 * self.opts.rtol);
                 poisson_its += self.poisson(comm, &r, &mut u, tol, &mut failed);
                 Augmented { q, u: Some(u) }
             }
-            _ => Augmented {
-                q: vec![0.0; geo.len()],
+            None => Augmented {
+                q: vec![0.0; geo.jumps.len()],
                 u: Some(Field::zeros(self.layout.clone())),
             },
         };
@@ -298,16 +413,16 @@ impl ElectricSolver {
             let inner_failed = &mut inner_failed;
             let me = &*self;
             let geo = &geo;
-            let bnorm = rhs.q.iter().map(|v| v * v).sum::<f64>().sqrt();
+            let bnorm = comm.exact_dot(&rhs.q, &rhs.q).sqrt();
             fgmres_inexact(
-                &AugmentedSpace,
+                &AugmentedSpace { comm },
                 |z: &Augmented, w: &mut Augmented| {
                     let u = z.u.as_ref().expect("solution-space vector");
                     w.q = me.interface_residual(comm, geo, particles, &z.q, u);
                     w.u = None;
                 },
                 |v: &Augmented, z: &mut Augmented, res: f64| {
-                    let r = me.correction_rhs(geo, &v.q);
+                    let r = me.correction_rhs(comm, geo, &v.q);
                     let mut u = Field::zeros(me.layout.clone());
                     // Inexact Krylov: step k may leave an error ~ rtol |b| / |r_{k-1}|.
                     let tol = me.inner_tolerance(0.2 * me.opts.rtol * bnorm / res.max(1e-300));
@@ -339,13 +454,27 @@ impl ElectricSolver {
         }
         potential.fill_halo(comm);
         let q = x.q.clone();
-        self.warm = Some((counts, x.q, uq));
+        let (q_near, dq_near) = self.counted(comm, || geo.jumps.expand(comm, &geo.controls, &q));
+        self.warm = Some(Warm {
+            counts,
+            ids: geo
+                .jumps
+                .owned()
+                .iter()
+                .map(|&(k, m)| (geo.offsets[k] + m) as u64)
+                .collect(),
+            q: x.q,
+            u: uq,
+        });
         Ok(PotentialSolution {
             geometry: geo,
             potential,
             q,
+            q_near,
+            dq_near,
             iterations: rep.iterations,
             poisson_iterations: poisson_its,
+            interface_traffic: self.traffic.get(),
             residual: if rep.rhs_norm > 0.0 {
                 rep.residual / rep.rhs_norm
             } else {

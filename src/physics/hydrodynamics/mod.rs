@@ -7,27 +7,34 @@
 //! Scaling: marker forces are divided by a force scale `F_s` (the largest load), velocities
 //! are carried as `μ U / F_s` and `μ h Ω / F_s`, lengths in grid cells, so the constraint
 //! system is dimensionless and O(1). Markers are regenerated from the replicated particle
-//! state at each solve (owner: the rank whose slab holds the marker's cell column), so there
-//! is nothing to migrate; the constraint unknowns are replicated and the solver object keeps
-//! the last solution as the warm start of the next.
+//! state at each solve, each rank building only the rings of the bodies that reach its slab
+//! ([`markers`]; a marker's owner is the rank whose slab holds its cell column, a body's the
+//! rank whose slab holds its centre). The constraint unknowns are distributed the same way
+//! ([`crate::solvers::rigid::distributed`]), and the solver object keeps the last solution as
+//! the warm start of the next ([`warm`]: the only state that follows the bodies between
+//! solves). docs/decomposition.md describes the layout.
 
 pub mod inertial;
+mod markers;
 mod report;
 mod scaling;
 pub mod sharp;
+mod warm;
 
 pub use report::{ParticleVelocityReport, RigidReport};
+pub use warm::SavedWarmStart;
 
-use crate::geometry::{MarkerSet, Vec2};
+use crate::geometry::Vec2;
 use crate::grid::SlabGrid;
 use crate::operators::ib::MarkerCloud;
 use crate::physics::{FluidParams, Particle};
 use crate::solvers::krylov::KrylovParams;
-use crate::solvers::rigid::{self, BlobModel, BodyMarkers, RigidPreconditioner};
+use crate::solvers::rigid::{self, BlobModel};
 use crate::solvers::stokes::{StokesMethod, StokesSolver, StokesVec};
 use decomposition::{Comm, DecompositionError, Field};
 use scaling::{Outcome, Scaled};
 use std::time::Instant;
+use warm::BlobWarm;
 
 /// Errors of the hydrodynamic solve; each names the quantity at fault.
 #[derive(Debug, thiserror::Error)]
@@ -111,7 +118,8 @@ pub struct HydroOptions {
     pub stokes_rtol: f64,
     pub max_iterations: usize,
     /// GMRES restart length of the constraint solve (basis vectors of two numbers per
-    /// marker and three per body, replicated on every rank).
+    /// marker and three per body: distributed by owner in the multiblob coupling, replicated
+    /// on every rank in the interface coupling).
     pub restart: usize,
     /// Preconditioner Stokeslet blob size and log cut-off, grid cells.
     pub blob: BlobModel,
@@ -172,10 +180,13 @@ pub struct HydroSolver {
     fluid: FluidParams,
     pub options: HydroOptions,
     stokes: StokesSolver,
-    /// Last solution `(λ, Y)` times its force scale (so a new scale can reuse it).
+    /// Interface coupling: last solution `(λ, Y)` times its force scale (so a new scale can
+    /// reuse it), replicated.
     warm: Vec<f64>,
-    /// Markers of the last solution: `warm` holds 2 per marker, then 3 per body.
+    /// Control points of the last solution: `warm` holds 2 per point, then 3 per body.
     warm_markers: usize,
+    /// Multiblob coupling: the warm start, held by the bodies' owners.
+    blob_warm: BlobWarm,
     /// Flow state and spread forces of the last Stokes solve (work space).
     work: Option<(StokesVec, Field, Field)>,
 }
@@ -222,6 +233,7 @@ impl HydroSolver {
             stokes,
             warm: Vec::new(),
             warm_markers: 0,
+            blob_warm: BlobWarm::Cold,
             work: None,
         })
     }
@@ -232,60 +244,42 @@ impl HydroSolver {
     }
 
     /// The warm start of the next solve, `(λ_m, U_k, Ω_k)` scaled as in the constraint
-    /// system times the force scale (replicated, identical on every rank), split as (2 values
-    /// per marker, 3 per body); both empty before the first solve. Save it in a checkpoint so
-    /// that a restarted run continues bitwise.
-    pub fn warm_start(&self) -> (&[f64], &[f64]) {
+    /// system times the force scale, as a checkpoint saves it (each rank's runs of marker
+    /// values, every body's values); `None` before the first solve. Save it in a checkpoint
+    /// so that a restarted run continues bitwise. Collective.
+    pub fn warm_start(&self, comm: &Comm) -> Option<SavedWarmStart> {
+        if self.options.method == HydroMethod::Multiblob {
+            return self.blob_warm.saved(comm);
+        }
         // A solve that failed took the warm start and left none.
-        self.warm
-            .split_at((2 * self.warm_markers).min(self.warm.len()))
+        let (markers, bodies) = self
+            .warm
+            .split_at((2 * self.warm_markers).min(self.warm.len()));
+        if bodies.is_empty() {
+            return None;
+        }
+        Some(SavedWarmStart::replicated(comm, markers, bodies))
     }
 
-    /// Restores a saved [`HydroSolver::warm_start`] (a length that does not match the next
-    /// solve's markers is ignored: that solve starts cold).
+    /// Restores a saved [`HydroSolver::warm_start`] (`markers`: every marker's 2 values, by
+    /// global id; a length that does not match the next solve's markers is ignored: that
+    /// solve starts cold).
     pub fn set_warm_start(&mut self, markers: &[f64], bodies: &[f64]) {
         self.warm_markers = markers.len() / 2;
         self.warm = [markers, bodies].concat();
-    }
-
-    /// Markers of every particle (global order: particle, then marker) and their bodies.
-    fn markers(&self, particles: &[Particle]) -> Result<(Vec<Vec2>, Vec<BodyMarkers>), HydroError> {
-        let h = self.slab.grid.h;
-        let height = self.slab.grid.height;
-        let mut pos = Vec::new();
-        let mut bodies = Vec::new();
-        for (k, p) in particles.iter().enumerate() {
-            let set = MarkerSet::with_spacing(
-                &*p.body.shape,
-                &p.body.frame(),
-                self.options.marker_spacing * h,
-            );
-            let start = pos.len();
-            let mut rel = Vec::with_capacity(set.len());
-            for m in &set.markers {
-                let d = self.options.marker_inset * h;
-                let x = [m.x[0] - d * m.normal[0], m.x[1] - d * m.normal[1]];
-                if !(x[1] > 0.0 && x[1] < height) {
-                    return Err(HydroError::OutsideChannel {
-                        particle: k,
-                        y: x[1],
-                        height,
-                    });
-                }
-                pos.push(x);
-                let c = p.body.pose.center;
-                rel.push([(x[0] - c[0]) / h, (x[1] - c[1]) / h]);
+        self.blob_warm = if bodies.is_empty() {
+            BlobWarm::Cold
+        } else {
+            BlobWarm::Global {
+                lambda: markers.to_vec(),
+                bodies: bodies.to_vec(),
             }
-            bodies.push(BodyMarkers {
-                range: start..pos.len(),
-                rel,
-            });
-        }
-        Ok((pos, bodies))
+        };
     }
 
-    /// Unit-scaled Stokes solve for marker forces `lam` (2 per marker): the marker velocities
-    /// `J L⁻¹ S λ`; the state stays in `self.work` (reused from solve to solve).
+    /// Unit-scaled Stokes solve for marker forces `lam` (2 per marker of `cloud`): the
+    /// velocities `J L⁻¹ S λ` at those markers; the state stays in `self.work` (reused from
+    /// solve to solve).
     fn stokes_response(
         &mut self,
         comm: &Comm,
@@ -363,16 +357,28 @@ impl HydroSolver {
         if self.options.method == HydroMethod::Interface {
             return self.solve_sharp(comm, particles, loads, drive, t0);
         }
+        self.solve_multiblob(comm, particles, loads, drive, t0)
+    }
+
+    /// The multiblob coupling's solve, distributed by marker and body owner.
+    fn solve_multiblob(
+        &mut self,
+        comm: &Comm,
+        particles: &[Particle],
+        loads: &[(Vec2, f64)],
+        drive: Option<Drive<'_>>,
+        t0: Instant,
+    ) -> Result<RigidSolution, HydroError> {
         let (h, mu) = (self.slab.grid.h, self.fluid.viscosity);
-        let (pos, bodies) = self.markers(particles)?;
-        let nm = pos.len();
-        let cloud = MarkerCloud::new(&self.slab, pos);
+        let local = markers::local_markers(&self.slab, comm, &self.options, particles)?;
+        let (layout, cloud) = (&local.layout, &local.cloud);
+        let nm = layout.markers();
         let mut stokes_its = 0;
         // The flow of the body force alone (m/s, Pa/m for the flux-holding gradient) and its
         // velocity at the markers.
         let background = drive
             .as_ref()
-            .map(|d| self.driven_flow(comm, &cloud, d, &mut stokes_its));
+            .map(|d| self.driven_flow(comm, cloud, d, &mut stokes_its));
         let flat: Option<Vec<f64>> = background
             .as_ref()
             .map(|(_, w, _)| w.iter().flat_map(|v| [v[0], v[1]]).collect());
@@ -380,17 +386,22 @@ impl HydroSolver {
             fs,
             loads: scaled,
             background: w,
-        } = scaling::scale(loads, h, mu, flat.as_deref());
-        let pre = RigidPreconditioner::new(bodies, self.options.blob)?;
+        } = scaling::scale_over(comm, loads, h, mu, flat.as_deref());
+        let pre = layout.preconditioner(comm, self.options.blob)?;
         let params = self.krylov_params();
-        let mut x = std::mem::take(&mut self.warm);
+        let warm = self.blob_warm.take(comm, &local);
         let tight = self.options.stokes_rtol;
-        let report = if fs > 0.0 {
+        let (lambda, y, report) = if fs > 0.0 {
+            let mut x = match warm {
+                Some((lambda, bodies)) => layout.local_part(comm, &lambda, &bodies),
+                None => Vec::new(),
+            };
             x.iter_mut().for_each(|v| *v /= fs);
-            rigid::solve(
+            let report = layout.solve(
+                comm,
                 &pre,
                 |lam, eta| {
-                    let (vel, _) = self.stokes_response(comm, &cloud, lam, eta, &mut stokes_its);
+                    let (vel, _) = self.stokes_response(comm, cloud, lam, eta, &mut stokes_its);
                     vel.iter().flat_map(|v| [v[0], v[1]]).collect()
                 },
                 &w,
@@ -399,34 +410,65 @@ impl HydroSolver {
                 &params,
                 // A loose fluid tolerance may ask for more than MAX_INNER_RTOL itself.
                 (tight, MAX_INNER_RTOL.max(tight)),
-            )
+            );
+            let y = layout.replicate_bodies(comm, &x[2 * nm..], particles.len());
+            x.truncate(2 * nm);
+            (x, y, report)
         } else {
             // No load and no flow to carry the particles: no motion.
-            x = vec![0.0; 2 * nm + 3 * particles.len()];
-            scaling::at_rest()
+            (
+                vec![0.0; 2 * nm],
+                vec![0.0; 3 * particles.len()],
+                scaling::at_rest(),
+            )
         };
         // The flow of the converged forces, and the rigidity check on it.
-        let (vel, beta) = self.stokes_response(comm, &cloud, &x[..2 * nm], tight, &mut stokes_its);
-        let mut fluid: Vec<f64> = vel.iter().flat_map(|v| [v[0], v[1]]).collect();
-        for (v, b) in fluid.iter_mut().zip(&w) {
-            *v += b;
+        let (vel, beta) = self.stokes_response(comm, cloud, &lambda, tight, &mut stokes_its);
+        let rigid = layout.rigid_velocities(&y);
+        let (mut err, mut speed) = (0.0f64, 0.0f64);
+        for (m, (v, r)) in vel.iter().zip(&rigid).enumerate() {
+            let f = [
+                v[0] + w.get(2 * m).unwrap_or(&0.0),
+                v[1] + w.get(2 * m + 1).unwrap_or(&0.0),
+            ];
+            err = err.max((f[0] - r[0]).hypot(f[1] - r[1]));
+            speed = speed.max(r[0].hypot(r[1]));
         }
+        let (err, speed) = (comm.max(err), comm.max(speed));
+        let owner_lambda = layout.gather(comm, &lambda, 2);
         let state = self.work.as_ref().expect("solved").0.clone();
-        let rigid = rigid::rigid_marker_velocities(pre.bodies(), &x[2 * nm..]);
-        let (sol, warm) = Outcome {
-            x,
+        let (mut sol, _) = Outcome {
+            x: [lambda, y.clone()].concat(),
             markers: nm,
             report,
             stokes_iterations: stokes_its,
             state,
             beta,
             background: background.as_ref().map(|(f, _, g)| (f, *g)),
-            fluid,
-            rigid,
+            fluid: Vec::new(),
+            rigid: Vec::new(),
         }
         .finish(h, mu, fs, t0);
-        self.warm = warm;
-        self.warm_markers = nm;
+        sol.markers = local.counts.iter().sum();
+        sol.rigidity_error = if speed > 0.0 { err / speed } else { err };
+        let mut at = 0;
+        let lambda = layout
+            .owned_bodies()
+            .map(|(k, _, n)| {
+                let v = owner_lambda[at..at + 2 * n]
+                    .iter()
+                    .map(|v| v * fs)
+                    .collect();
+                at += 2 * n;
+                (k, v)
+            })
+            .collect();
+        self.blob_warm = BlobWarm::Owned {
+            lambda,
+            counts: local.counts,
+            owners: local.owners,
+            bodies: y.iter().map(|v| v * fs).collect(),
+        };
         Ok(sol)
     }
 

@@ -6,6 +6,7 @@ use super::RigidSolution;
 use crate::geometry::Vec2;
 use crate::solvers::krylov::KrylovReport;
 use crate::solvers::stokes::StokesVec;
+use decomposition::Comm;
 use std::time::Instant;
 
 /// The scaled data of one solve.
@@ -20,7 +21,33 @@ pub(super) struct Scaled {
 
 /// Scales `loads` and the background marker velocities (m/s, 2 per marker).
 pub(super) fn scale(loads: &[(Vec2, f64)], h: f64, mu: f64, background: Option<&[f64]>) -> Scaled {
-    let w_scale = background.map_or(0.0, |w| w.iter().fold(0.0f64, |m, v| m.max(v.abs())));
+    scale_with(loads, h, mu, background, max_abs(background))
+}
+
+/// [`scale`] for background velocities distributed over the ranks (each rank its markers'):
+/// the velocity scale is their largest magnitude on any rank. Collective.
+pub(super) fn scale_over(
+    comm: &Comm,
+    loads: &[(Vec2, f64)],
+    h: f64,
+    mu: f64,
+    background: Option<&[f64]>,
+) -> Scaled {
+    let w_scale = comm.max(max_abs(background));
+    scale_with(loads, h, mu, background, w_scale)
+}
+
+fn max_abs(background: Option<&[f64]>) -> f64 {
+    background.map_or(0.0, |w| w.iter().fold(0.0f64, |m, v| m.max(v.abs())))
+}
+
+fn scale_with(
+    loads: &[(Vec2, f64)],
+    h: f64,
+    mu: f64,
+    background: Option<&[f64]>,
+    w_scale: f64,
+) -> Scaled {
     let fs = loads
         .iter()
         .map(|(f, t)| f[0].abs().max(f[1].abs()).max(t.abs() / h))

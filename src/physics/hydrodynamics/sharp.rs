@@ -66,6 +66,30 @@ pub struct SharpGeometry {
     wide: (Arc<Layout>, Arc<Layout>),
 }
 
+/// Least number of control points of a body.
+pub const MIN_CONTROLS: usize = 8;
+
+/// The control count of a boundary of `perimeter` cells for about `spacing` cells between
+/// control points: a multiple of 4 (at least `min`), rounded up, unless rounding up would
+/// bring the points closer than 0.8 `spacing`; then the next multiple of 4 below.
+///
+/// Control points much closer than the requested 2 cells leave a force pattern that the grid
+/// cannot see, a near-null mode of the control mobility `M` that the body-block
+/// preconditioner misses (`iface_conditioning lone 64 3.4`: a circle of 3.4 cells radius
+/// with 16 points, 1.34 cells apart, has smallest singular value 1.5e-3 against 1.8e-2 for
+/// the next, and `A P⁻¹` an eigenvalue 0.038; with 12 points, 1.78 cells apart, 4.5e-2 and
+/// 0.66; docs/hydrodynamics.md §11). Rounding a count up to a multiple of 4 can do that only
+/// below 20 points (a perimeter under 40 cells): larger bodies keep the plain rounded-up
+/// count.
+pub fn control_count(perimeter: f64, spacing: f64, min: usize) -> usize {
+    let n = symmetric_count(perimeter / spacing, min);
+    if n >= min + 4 && perimeter / (n as f64) < 0.8 * spacing {
+        n - 4
+    } else {
+        n
+    }
+}
+
 /// The rank-independent owner column of a control point at abscissa `x` (m, any image).
 fn owner_column(x: f64, h: f64, nx: usize) -> usize {
     ((x / h).floor() as isize).rem_euclid(nx as isize) as usize
@@ -81,6 +105,11 @@ fn validate(slab: &SlabGrid, bodies: &[&Body]) -> Result<(), HydroError> {
             let mut other = bodies[b].clone();
             let ca = bodies[a].pose.center[0];
             other.pose.center[0] = nearest_image(&other, ca, Some(g.width)).center[0];
+            // Bounding discs a cell apart settle it without the contact computation, which
+            // for every pair of hundreds of particles cost more than the whole solve.
+            if bodies[a].gap_lower_bound(&other) >= g.h {
+                continue;
+            }
             let gap = bodies[a].gap(&other);
             // One cell, less rounding.
             if gap < (1.0 - 1e-9) * g.h {
@@ -117,6 +146,17 @@ impl SharpGeometry {
         particles: &[Particle],
         spacing: f64,
     ) -> Result<Self, HydroError> {
+        Self::with_min_count(comm, slab, particles, spacing, MIN_CONTROLS)
+    }
+
+    /// The same with at least `min_count` control points per body ([`control_count`]).
+    pub fn with_min_count(
+        comm: &Comm,
+        slab: &SlabGrid,
+        particles: &[Particle],
+        spacing: f64,
+        min_count: usize,
+    ) -> Result<Self, HydroError> {
         let bodies: Vec<&Body> = particles.iter().map(|p| &p.body).collect();
         validate(slab, &bodies)?;
         let g = &slab.grid;
@@ -130,7 +170,7 @@ impl SharpGeometry {
         let (mut weights, mut rel) = (vec![], vec![]);
         let mut offsets = vec![0];
         for p in &bodies {
-            let n = symmetric_count(p.shape.perimeter() / (spacing * h), 16);
+            let n = control_count(p.shape.perimeter() / h, spacing, min_count);
             let c = ArcControls::new(p.shape.as_ref(), &p.frame(), n);
             weights.push(vec![c.spacing() / h; n]);
             let cen = p.pose.center;
@@ -566,5 +606,35 @@ impl HydroSolver {
         self.warm = warm;
         self.warm_markers = nc;
         Ok(sol)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn control_points_stay_near_the_requested_spacing() {
+        for k in 0..4000 {
+            let perimeter = 4.0 + 0.05 * k as f64;
+            let n = control_count(perimeter, 2.0, MIN_CONTROLS);
+            assert!(n % 4 == 0 && n >= MIN_CONTROLS, "{perimeter}: {n}");
+            let spacing = perimeter / n as f64;
+            // Never closer than 0.8 of the request (unless the least count forces it), and
+            // within one step of 4 of the plain count.
+            assert!(
+                n == MIN_CONTROLS || spacing >= 1.6,
+                "{perimeter}: {spacing}"
+            );
+            let plain = symmetric_count(perimeter / 2.0, MIN_CONTROLS);
+            assert!(
+                n == plain || n + 4 == plain,
+                "{perimeter}: {n} against {plain}"
+            );
+            // From 40 cells of perimeter on, the plain rounded-up count.
+            if perimeter > 40.0 {
+                assert_eq!(n, plain, "{perimeter}");
+            }
+        }
     }
 }

@@ -21,6 +21,7 @@
 //! then per body `Y = −N (r_F + Kᵀ M̃⁻¹ r_λ)`, `λ = M̃⁻¹ (r_λ + K Y)`, `N = (Kᵀ M̃⁻¹ K)⁻¹`.
 
 use crate::geometry::Vec2;
+pub mod distributed;
 pub mod relaxed;
 
 use crate::solvers::krylov::{KrylovParams, KrylovReport};

@@ -73,9 +73,18 @@ fn main() {
         other => panic!("unknown scene {other}"),
     };
     let fluid = FluidParams::water();
-    let electric = ElectricParams {
-        left_potential: -0.5,
-        right_potential: 0.5,
+    // ELECTRIC_FREQUENCY (Hz): the same scene in an AC field, the particles at ε_r = 2.5.
+    let frequency: f64 = std::env::var("ELECTRIC_FREQUENCY")
+        .map(|v| v.parse().expect("ELECTRIC_FREQUENCY"))
+        .unwrap_or(0.0);
+    let electric = ElectricParams::dc(-0.5, 0.5).at_frequency(frequency);
+    let particles: Vec<_> = if frequency > 0.0 {
+        particles
+            .into_iter()
+            .map(|p| p.with_permittivity(2.5))
+            .collect()
+    } else {
+        particles
     };
     let grid = Grid::new(w, w, cells, cells);
     let slab = SlabGrid::new(grid.clone(), comm, 5).expect("slab");
@@ -119,7 +128,7 @@ fn main() {
         ],
     );
     let markers = depsim::physics::electrostatics::mst::gather_records(comm, &sol.markers);
-    let mut report = ForcesReport::new(&grid, &sol);
+    let mut report = ForcesReport::new(&grid, frequency, &sol);
     report.wall_time_seconds = 0.0;
     let phi_sum = comm.ordered_sum(&sol.potential.column_sums(|v, _, _| v));
     if comm.is_root() {

@@ -189,10 +189,7 @@ fn main() {
     }
     let sf = 1.0;
     let fluid = FluidParams::new(sf, 1.0, 1.0, 1.0);
-    let electric = ElectricParams {
-        left_potential: 0.0,
-        right_potential: 0.0,
-    };
+    let electric = ElectricParams::dc(0.0, 0.0);
     for &ratio in &ratios {
         let sp = ratio * sf;
         let ex = Arc::new(Exact {

@@ -12,8 +12,18 @@ fn scene() -> String {
     testing::TWO_CIRCLES.to_string()
 }
 
-fn scratch(name: &str) -> PathBuf {
-    testing::scratch(&format!("cli-run-{name}"), &scene())
+/// The same pair in a 100 kHz AC field, the particles at ε_r = 2.5: both parts of the
+/// amplitude go through the run, its outputs and its checkpoints.
+fn ac_scene() -> String {
+    let s = testing::with_keys(&scene(), &[("electric.frequency", "1e5")]);
+    s.replace(
+        "conductivity = 1e-5\n",
+        "conductivity = 1e-5\nrelative_permittivity = 2.5\n",
+    )
+}
+
+fn scratch(name: &str, text: &str) -> PathBuf {
+    testing::scratch(&format!("cli-run-{name}"), text)
 }
 
 fn depsim(ranks: usize, dir: &Path, extra: &[&str]) {
@@ -38,7 +48,21 @@ fn rows(dir: &Path) -> Vec<String> {
 
 #[test]
 fn coupled_run_is_rank_independent_and_restarts_bitwise() {
-    let (one, two) = (scratch("one"), scratch("two"));
+    check_run("dc", &scene());
+}
+
+#[test]
+fn ac_run_is_rank_independent_and_restarts_bitwise() {
+    let text = ac_scene();
+    assert_eq!(text.matches("relative_permittivity = 2.5").count(), 2);
+    check_run("ac", &text);
+}
+
+fn check_run(kind: &str, text: &str) {
+    let (one, two) = (
+        scratch(&format!("{kind}-one"), text),
+        scratch(&format!("{kind}-two"), text),
+    );
     depsim(1, &one, &[]);
     depsim(2, &two, &[]);
     let r = rows(&one);
@@ -65,7 +89,7 @@ fn coupled_run_is_rank_independent_and_restarts_bitwise() {
         testing::same_h5(&one.join(&f), &two.join(&f));
     }
     // Kill after the t = 0.05 checkpoint: drop what came later, restart on 2 ranks.
-    let cut = scratch("cut");
+    let cut = scratch(&format!("{kind}-cut"), text);
     std::fs::create_dir_all(cut.join("out")).unwrap();
     for e in std::fs::read_dir(one.join("out")).unwrap() {
         let p = e.unwrap().path();

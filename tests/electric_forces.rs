@@ -330,14 +330,16 @@ fn ellipse_torque_matches_polarisability(comm: &Comm) {
     }
 }
 
-/// A solver restored from a saved warm state repeats the next solve bit for bit.
-fn warm_state_round_trip(comm: &Comm) {
+/// A solver restored from a saved warm state repeats the next solve bit for bit, in DC
+/// (`frequency` 0) and in AC (the state then holds both parts of the amplitude).
+fn warm_state_round_trip(comm: &Comm, frequency: f64) {
     let w = 150e-6;
     let slab = SlabGrid::new(Grid::new(w, w, 96, 96), comm, 5).unwrap();
-    let (fl, el) = (fluid(1e-4, 80.0), electrodes(-0.5, 0.5));
+    let fl = fluid(1e-4, 80.0);
+    let el = electrodes(-0.5, 0.5).at_frequency(frequency);
     let a = vec![
-        circle([70e-6, 72e-6], 9e-6, 1e-5),
-        circle([86e-6, 84e-6], 4.5e-6, 1e-3),
+        circle([70e-6, 72e-6], 9e-6, 1e-5).with_permittivity(2.5),
+        circle([86e-6, 84e-6], 4.5e-6, 1e-3).with_permittivity(2.5),
     ];
     let mut b = a.clone();
     b[1].body.pose.center[0] += 0.3e-6;
@@ -346,10 +348,19 @@ fn warm_state_round_trip(comm: &Comm) {
     let w = s1.warm_state().unwrap();
     // One rank owns every control point, in global order.
     assert!(w.ids.iter().enumerate().all(|(i, &id)| id == i as u64));
-    let (c, q, u) = (w.counts.to_vec(), w.q.to_vec(), w.potential);
+    assert_eq!(w.parts, if frequency > 0.0 { 2 } else { 1 });
+    assert_eq!(w.q.len(), w.parts * w.ids.len());
+    let (c, q) = (w.counts.to_vec(), w.q.to_vec());
     // Only the owned points travel (a checkpoint holds no ghosts).
-    let mut u_owned = decomposition::Field::zeros(u.layout().clone());
-    u_owned.set_owned_values(&u.owned_values());
+    let u_owned: Vec<_> = w
+        .potentials
+        .iter()
+        .map(|u| {
+            let mut o = decomposition::Field::zeros(u.layout().clone());
+            o.set_owned_values(&u.owned_values());
+            o
+        })
+        .collect();
     let next = s1.solve(comm, &fl, &el, &b).unwrap();
     let mut s2 = ElectricSolver::new(&slab, comm, &el, &fl, ElectricOptions::default()).unwrap();
     s2.restore_warm_state(comm, c, q, u_owned).unwrap();
@@ -373,7 +384,8 @@ fn dep_forces() {
     let env = Environment::init().unwrap();
     let comm = env.comm();
     bad_input_is_rejected(comm);
-    warm_state_round_trip(comm);
+    warm_state_round_trip(comm, 0.0);
+    warm_state_round_trip(comm, 2e5);
     ellipse_torque_matches_polarisability(comm);
     single_particle_feels_no_force(comm);
     far_pair_follows_dipole_law(comm);

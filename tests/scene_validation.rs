@@ -916,3 +916,83 @@ fn numbers_beyond_what_the_code_can_do_are_refused() {
     );
     assert!(Scene::from_toml(&off, "test", &Limits::serial()).is_ok());
 }
+
+/// BASE in an AC field of `electric` keys, the particles' permittivities given by `eps`.
+fn ac_scene(electric: &str, eps: [&str; 2]) -> String {
+    let s = edit("[fluid]", &format!("[electric]\n{electric}\n\n[fluid]"));
+    let s = s.replacen(
+        "conductivity = 1e-5\n",
+        &format!("conductivity = 1e-5\n{}", eps[0]),
+        1,
+    );
+    s.replacen(
+        "conductivity = 1e-3\n",
+        &format!("conductivity = 1e-3\n{}", eps[1]),
+        1,
+    )
+}
+
+#[test]
+fn ac_keys_are_checked_and_converted() {
+    let eps = [
+        "relative_permittivity = 2.5\n",
+        "relative_permittivity = 2.5\n",
+    ];
+    let s = Scene::from_toml(&ac_scene("frequency = 1e5", eps), "test", &Limits::serial()).unwrap();
+    assert_eq!(s.electric.frequency, 1e5);
+    assert_eq!(s.particles[0].relative_permittivity, 2.5);
+    // Rms potentials become amplitudes, √2 larger.
+    let rms = ac_scene("frequency = 1e5\npotentials = \"rms\"", eps);
+    let r = Scene::from_toml(&rms, "test", &Limits::serial()).unwrap();
+    assert_eq!(r.electric.left_potential, -0.5 * std::f64::consts::SQRT_2);
+    assert_eq!(r.electric.right_potential, 0.5 * std::f64::consts::SQRT_2);
+    // A pure dielectric is an AC particle, not a DC one.
+    let dielectric =
+        ac_scene("frequency = 1e5", eps).replacen("conductivity = 1e-5", "conductivity = 0.0", 1);
+    assert!(Scene::from_toml(&dielectric, "test", &Limits::serial()).is_ok());
+    let e = errors(&edit("conductivity = 1e-5", "conductivity = 0.0"));
+    assert!(
+        e.has("particles[0].conductivity", "must be positive"),
+        "{e}"
+    );
+    // One message per problem, naming the key.
+    let e = errors(&ac_scene("frequency = 1e5", ["", ""]));
+    assert_eq!(e.len(), 2, "{e}");
+    for i in 0..2 {
+        let key = format!("particles[{i}].relative_permittivity");
+        assert!(e.has(&key, "missing required key"), "{e}");
+        assert!(e.has(&key, "AC"), "{e}");
+    }
+    for (electric, key, words) in [
+        (
+            "frequency = -1.0",
+            "electric.frequency",
+            "positive frequency",
+        ),
+        (
+            "frequency = nan",
+            "electric.frequency",
+            "positive frequency",
+        ),
+        ("frequency = 1e12", "electric.frequency", "up to"),
+        ("potentials = \"rms\"", "electric.potentials", "AC field"),
+        (
+            "potentials = \"peak\"",
+            "electric.potentials",
+            "unknown variant",
+        ),
+    ] {
+        let e = errors(&ac_scene(electric, eps));
+        assert!(e.has(key, words), "{electric}: {e}");
+        assert_eq!(e.len(), 1, "{electric}: {e}");
+    }
+    let bad = [
+        "relative_permittivity = -2.0\n",
+        "relative_permittivity = 2.5\n",
+    ];
+    let e = errors(&ac_scene("frequency = 1e5", bad));
+    assert!(
+        e.has("particles[0].relative_permittivity", "must be positive"),
+        "{e}"
+    );
+}

@@ -83,18 +83,21 @@ impl<'c> ElectricForces<'c> {
     }
 }
 
-/// This rank's jumps as runs of consecutive global indices (`ids` ascending).
-fn owned_points(count: usize, ids: &[u64], q: &[f64]) -> PointValues {
+/// This rank's jumps, `components` numbers per point, as runs of consecutive global indices
+/// (`ids` ascending).
+fn owned_points(count: usize, ids: &[u64], q: &[f64], components: usize) -> PointValues {
     let mut runs: Vec<(usize, Vec<f64>)> = Vec::new();
-    for (&id, &v) in ids.iter().zip(q) {
+    for (&id, v) in ids.iter().zip(q.chunks_exact(components)) {
         match runs.last_mut() {
-            Some((start, vals)) if *start + vals.len() == id as usize => vals.push(v),
-            _ => runs.push((id as usize, vec![v])),
+            Some((start, vals)) if *start + vals.len() / components == id as usize => {
+                vals.extend_from_slice(v)
+            }
+            _ => runs.push((id as usize, v.to_vec())),
         }
     }
     PointValues {
         count,
-        components: 1,
+        components,
         runs,
     }
 }
@@ -110,20 +113,27 @@ impl ForceSolver for ElectricForces<'_> {
     }
 
     /// `counts` (control points per particle, in the header), `q` (the jump at each control
-    /// point, by global index) and `phi` (the particle-induced potential, by slab).
+    /// point, by global index; Re and Im in AC) and `phi` (the particle-induced potential, by
+    /// slab; in AC its real part, and `phi_im` its imaginary part).
     fn save(&self) -> Vec<SavedArray<'_>> {
         match self.solver.warm_state() {
-            Some(w) => vec![
-                (
-                    "counts".into(),
-                    Saved::Replicated(w.counts.iter().map(|&c| c as f64).collect()),
-                ),
-                (
-                    "q".into(),
-                    Saved::Points(owned_points(w.counts.iter().sum(), w.ids, w.q)),
-                ),
-                ("phi".into(), Saved::Grid(w.potential)),
-            ],
+            Some(w) => {
+                let count = w.counts.iter().sum();
+                let mut out = vec![
+                    (
+                        "counts".into(),
+                        Saved::Replicated(w.counts.iter().map(|&c| c as f64).collect()),
+                    ),
+                    (
+                        "q".into(),
+                        Saved::Points(owned_points(count, w.ids, w.q, w.parts)),
+                    ),
+                ];
+                for (u, name) in w.potentials.iter().zip(["phi", "phi_im"]) {
+                    out.push((name.into(), Saved::Grid(u)));
+                }
+                out
+            }
             None => Vec::new(),
         }
     }
@@ -131,26 +141,34 @@ impl ForceSolver for ElectricForces<'_> {
     fn restore(&mut self, saved: &Scope) -> Result<(), SolverError> {
         let incomplete =
             || SolverError::WarmState("checkpoint holds an incomplete electric warm state".into());
+        let parts = self.solver.parts();
         match (
             saved.replicated("counts"),
             saved.points("q"),
             saved.grid("phi"),
         ) {
-            (Some(c), Some((1, q)), Some(phi)) => {
+            (Some(c), Some((components, q)), Some(phi)) if components == parts => {
                 if !c.iter().all(|&v| v >= 0.0 && v.fract() == 0.0 && v < 1e15) {
                     return Err(SolverError::WarmState(
                         "checkpoint's electric control-point counts are not whole numbers".into(),
                     ));
                 }
-                let field = phi
+                let mut fields = vec![phi
                     .to_field("force.phi", self.solver.layout.clone())
-                    .map_err(SolverError::WarmState)?;
+                    .map_err(SolverError::WarmState)?];
+                if parts == 2 {
+                    let im = saved.grid("phi_im").ok_or_else(incomplete)?;
+                    fields.push(
+                        im.to_field("force.phi_im", self.solver.layout.clone())
+                            .map_err(SolverError::WarmState)?,
+                    );
+                }
                 self.solver
                     .restore_warm_state(
                         self.comm,
                         c.iter().map(|&v| v as usize).collect(),
                         q.to_vec(),
-                        field,
+                        fields,
                     )
                     .map_err(SolverError::from)
             }

@@ -1,5 +1,6 @@
 //! Physics: material properties, particles, electrostatics, Maxwell stress, hydrodynamics.
 
+pub mod ac;
 pub mod electrostatics;
 pub mod hydrodynamics;
 pub mod motion;
@@ -10,6 +11,6 @@ pub mod repulsion;
 
 pub use particle::Particle;
 pub use properties::{
-    check_conductivity, ConductivityError, ElectricParams, FluidModel, FluidParams, NetFlux,
-    EPSILON_0,
+    admittivity, check_ac_conductivity, check_conductivity, AcConductivityError, ConductivityError,
+    ElectricParams, FluidModel, FluidParams, NetFlux, EPSILON_0,
 };

@@ -9,6 +9,8 @@ pub struct Particle {
     pub body: Body,
     /// Electric conductivity σ_k, S/m.
     pub conductivity: f64,
+    /// Relative permittivity ε_k; enters only in AC, through σ*_k = σ_k + iωε_0ε_k.
+    pub relative_permittivity: f64,
     /// External force added to the DEP force, N/m.
     pub external_force: Vec2,
     /// External torque added to the DEP torque, N m/m.
@@ -21,6 +23,7 @@ impl Particle {
         Self {
             body: Body::new(shape, pose),
             conductivity,
+            relative_permittivity: 0.0,
             external_force: [0.0; 2],
             external_torque: 0.0,
         }
@@ -33,6 +36,14 @@ impl Particle {
             Pose::new(center, 0.0),
             conductivity,
         )
+    }
+
+    /// The same particle with relative permittivity `eps_r` (for AC fields).
+    pub fn with_permittivity(self, eps_r: f64) -> Self {
+        Self {
+            relative_permittivity: eps_r,
+            ..self
+        }
     }
 
     /// The same particle with the external force (N/m) and torque (N m/m) added to its loads.

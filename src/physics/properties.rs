@@ -19,11 +19,61 @@ pub fn check_conductivity(sigma: f64) -> Result<f64, ConductivityError> {
     }
 }
 
+/// The rule for a particle's conductivity in an AC field: non-negative and finite (a pure
+/// dielectric, σ = 0, is allowed: its admittivity iωε_0ε_r is then non-zero).
+pub fn check_ac_conductivity(sigma: f64) -> Result<f64, AcConductivityError> {
+    if sigma >= 0.0 && sigma.is_finite() {
+        Ok(sigma)
+    } else {
+        Err(AcConductivityError(sigma))
+    }
+}
+
+/// A particle conductivity that fails [`check_ac_conductivity`].
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+#[error("must be non-negative and finite, got {0} S/m")]
+pub struct AcConductivityError(pub f64);
+
+/// Complex admittivity `σ* = σ + iωε_0ε_r` (S/m) of a material of conductivity σ (S/m) and
+/// relative permittivity ε_r at angular frequency ω (rad/s).
+pub fn admittivity(sigma: f64, eps_r: f64, omega: f64) -> num_complex::Complex64 {
+    num_complex::Complex64::new(sigma, omega * EPSILON_0 * eps_r)
+}
+
 /// Electrode potentials: `φ(0, y) = left`, `φ(W, y) = right`; insulated walls at y = 0, H.
+/// In AC (`frequency > 0`) the potentials are the amplitudes of `Re(φ̂ e^{iωt})`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ElectricParams {
     pub left_potential: f64,
     pub right_potential: f64,
+    /// Field frequency f, Hz; 0 for DC.
+    pub frequency: f64,
+}
+
+impl ElectricParams {
+    /// A DC field between the electrodes.
+    pub fn dc(left_potential: f64, right_potential: f64) -> Self {
+        Self {
+            left_potential,
+            right_potential,
+            frequency: 0.0,
+        }
+    }
+
+    /// The same electrodes driven at `frequency` (Hz).
+    pub fn at_frequency(self, frequency: f64) -> Self {
+        Self { frequency, ..self }
+    }
+
+    /// Angular frequency ω = 2π f, rad/s.
+    pub fn angular_frequency(&self) -> f64 {
+        std::f64::consts::TAU * self.frequency
+    }
+
+    /// True for an AC field (`frequency > 0`).
+    pub fn is_ac(&self) -> bool {
+        self.frequency > 0.0
+    }
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

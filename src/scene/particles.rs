@@ -12,7 +12,7 @@ use crate::grid::Grid;
 use crate::physics::electrostatics::resolution::{
     MIN_GAP_CELLS, MIN_HALF_WIDTH_CELLS, MIN_WALL_CELLS,
 };
-use crate::physics::{check_conductivity, Particle};
+use crate::physics::{check_ac_conductivity, check_conductivity, Particle};
 use std::sync::Arc;
 
 /// Fewest cells across a particle's smallest semi-axis, the scene's own rule: twice the least
@@ -79,7 +79,7 @@ fn semi_axes(
 /// precision).
 pub const MAX_ANGLE_DEG: f64 = 360.0;
 
-fn particle(c: &mut Checker, i: usize, p: &RawParticle, grid: Option<&Grid>) -> Checked {
+fn particle(c: &mut Checker, i: usize, p: &RawParticle, grid: Option<&Grid>, ac: bool) -> Checked {
     let shape = c.required(&key(i, "shape"), p.shape, "\"circle\" or \"ellipse\"");
     let axes = semi_axes(c, i, shape, p);
     let angle = c
@@ -100,9 +100,25 @@ fn particle(c: &mut Checker, i: usize, p: &RawParticle, grid: Option<&Grid>) -> 
     let center = c
         .required(&key(i, "center"), p.center.as_deref(), "[x, y] in µm")
         .and_then(|v| c.finite_pair(&key(i, "center"), v));
+    // In AC a pure dielectric (σ = 0) has the admittivity iωε_0ε_r.
     let sigma = c
         .required(&key(i, "conductivity"), p.conductivity, "S/m")
-        .and_then(|s| c.rule(&key(i, "conductivity"), s, check_conductivity));
+        .and_then(|s| {
+            if ac {
+                c.rule(&key(i, "conductivity"), s, check_ac_conductivity)
+            } else {
+                c.rule(&key(i, "conductivity"), s, check_conductivity)
+            }
+        });
+    let eps = match p.relative_permittivity {
+        Some(e) => c.positive(&key(i, "relative_permittivity"), e, ""),
+        None if ac => c.required(
+            &key(i, "relative_permittivity"),
+            None,
+            "a relative permittivity (electric.frequency > 0 makes the field AC)",
+        ),
+        None => Some(0.0),
+    };
     let force = match p.external_force.as_deref() {
         Some(f) => c.finite_pair(&key(i, "external_force"), f),
         None => Some([0.0; 2]),
@@ -113,6 +129,7 @@ fn particle(c: &mut Checker, i: usize, p: &RawParticle, grid: Option<&Grid>) -> 
         && angle.is_some()
         && center.is_some()
         && sigma.is_some()
+        && eps.is_some()
         && force.is_some()
         && torque.is_some();
     let center = center.map(|[x, y]| [x * UM, y * UM]);
@@ -135,6 +152,7 @@ fn particle(c: &mut Checker, i: usize, p: &RawParticle, grid: Option<&Grid>) -> 
         Pose::new(center, angle.to_radians()),
         sigma.unwrap_or(f64::NAN),
     )
+    .with_permittivity(eps.unwrap_or(f64::NAN))
     .with_external_load(force.unwrap_or([0.0; 2]), torque.unwrap_or(0.0));
     let info = ParticleInfo {
         kind,
@@ -231,11 +249,12 @@ pub(super) fn particles(
     c: &mut Checker,
     raw: &[RawParticle],
     grid: &Option<Grid>,
+    ac: bool,
 ) -> (Option<Vec<Particle>>, Vec<ParticleInfo>) {
     let mut placed = Vec::new();
     let mut all_ok = true;
     for (i, rp) in raw.iter().enumerate() {
-        let (geometry, ok) = particle(c, i, rp, grid.as_ref());
+        let (geometry, ok) = particle(c, i, rp, grid.as_ref(), ac);
         all_ok &= ok;
         if let Some((p, info)) = geometry {
             placed.push((i, p, info));

@@ -40,6 +40,17 @@ pub struct RawElectric {
     pub left_potential: Option<f64>,
     /// V.
     pub right_potential: Option<f64>,
+    /// Hz; absent or 0 for DC.
+    pub frequency: Option<f64>,
+    /// What the electrode potentials are in AC: amplitudes (the default) or rms values.
+    pub potentials: Option<RawPotentials>,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum RawPotentials {
+    Amplitude,
+    Rms,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
@@ -101,6 +112,8 @@ pub struct RawParticle {
     pub center: Option<Vec<f64>>,
     /// S/m.
     pub conductivity: Option<f64>,
+    /// Relative permittivity; required in AC.
+    pub relative_permittivity: Option<f64>,
     /// N/m.
     pub external_force: Option<Vec<f64>>,
     /// N m/m.

@@ -43,6 +43,9 @@ pub const MAX_ITERATIONS: i64 = 10_000;
 /// Longest GMRES restart length: modified Gram–Schmidt keeps a basis orthogonal to a few
 /// hundred vectors, and each electric vector is a whole grid field.
 pub const MAX_RESTART: i64 = 1000;
+/// Highest `[electric] frequency`, Hz: far above any DEP experiment (up to ~1e9 Hz), and
+/// where the quasi-static limit of a 100 µm cell (wavelength ≫ cell) still holds.
+pub const MAX_FREQUENCY: f64 = 1e11;
 /// Default relative tolerance of the electric interface system. With
 /// [`DEFAULT_FLUID_TOLERANCE`], case 2c to 5 s at 256² moves by at most 1.4e-4 of the
 /// distance travelled and 0.0004° from its run at 1e-7 / 1e-8, 8 times less than that run's
@@ -69,7 +72,14 @@ pub fn validate(
     let grid = domain(&mut c, raw.domain.as_ref(), limits);
     let electric = electric(&mut c, raw.electric.as_ref());
     let fluid = fluid(&mut c, raw.fluid.as_ref());
-    let (particles, info) = particles(&mut c, raw.particles.as_deref().unwrap_or(&[]), &grid);
+    // The particles' AC rules follow the frequency as written (its own errors are reported
+    // under `electric.frequency`).
+    let ac = raw
+        .electric
+        .as_ref()
+        .and_then(|e| e.frequency)
+        .is_some_and(|f| f > 0.0);
+    let (particles, info) = particles(&mut c, raw.particles.as_deref().unwrap_or(&[]), &grid, ac);
     let time = time(&mut c, raw.time.as_ref(), grid.as_ref());
     let output = output(&mut c, raw.output.as_ref());
     let (time, output) = match (time, output) {
@@ -204,10 +214,33 @@ fn electric(c: &mut Checker, e: Option<&RawElectric>) -> Option<ElectricParams> 
         "electric.right_potential",
         e.right_potential.unwrap_or(0.5),
     );
-    Some(ElectricParams {
-        left_potential: left?,
-        right_potential: right?,
-    })
+    let frequency = match e.frequency.unwrap_or(0.0) {
+        f if f.is_finite() && (0.0..=MAX_FREQUENCY).contains(&f) => Some(f),
+        f => {
+            c.err(
+                "electric.frequency",
+                format!(
+                    "must be 0 (DC) or a positive frequency up to {MAX_FREQUENCY:e} Hz (the \
+                     quasi-static limit of a micrometre-scale cell), got {f} Hz"
+                ),
+            );
+            None
+        }
+    };
+    // Rms potentials of a sinusoid are 1/√2 of its amplitude; the solver takes amplitudes.
+    let scale = match (e.potentials, frequency) {
+        (Some(RawPotentials::Rms), Some(f)) if f > 0.0 => Some(std::f64::consts::SQRT_2),
+        (Some(RawPotentials::Rms), Some(_)) => {
+            c.err(
+                "electric.potentials",
+                "\"rms\" describes an AC field: set electric.frequency > 0, or drop the key",
+            );
+            None
+        }
+        _ => Some(1.0),
+    };
+    let (left, right, frequency, scale) = (left?, right?, frequency?, scale?);
+    Some(ElectricParams::dc(scale * left, scale * right).at_frequency(frequency))
 }
 
 fn fluid(c: &mut Checker, f: Option<&RawFluid>) -> Option<FluidParams> {

@@ -45,10 +45,7 @@ pub fn fluid(sigma: f64, eps_r: f64) -> FluidParams {
 }
 
 pub fn electrodes(left: f64, right: f64) -> ElectricParams {
-    ElectricParams {
-        left_potential: left,
-        right_potential: right,
-    }
+    ElectricParams::dc(left, right)
 }
 
 pub fn particle(shape: Arc<dyn Shape>, center: [f64; 2], angle: f64, sigma: f64) -> Particle {

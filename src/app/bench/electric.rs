@@ -29,10 +29,7 @@ pub fn electric(comm: &Comm, cells: &[usize]) -> Result<(String, Vec<ParetoPoint
         vec![p(9.0 * um, c1), p(4.5 * um, c2)]
     };
     let fluid = FluidParams::water();
-    let electric = ElectricParams {
-        left_potential: -0.5,
-        right_potential: 0.5,
-    };
+    let electric = ElectricParams::dc(-0.5, 0.5);
     let mut rows = vec![];
     for &n in cells {
         let grid = Grid::new(w, w, n, n);

@@ -24,7 +24,7 @@ pub fn forces(scene: &Scene, comm: &Comm) -> Result<ForcesReport, Error> {
         electric_options(scene),
     )?;
     let sol = electric.solve(&scene.particles)?;
-    let report = ForcesReport::new(&scene.grid, sol);
+    let report = ForcesReport::new(&scene.grid, scene.electric.frequency, sol);
     let dir = &scene.output.directory;
     if scene.output.fields || scene.output.png {
         if comm.is_root() {
@@ -47,12 +47,20 @@ fn write_fields(
     sol: &ElectricSolution,
     path: &std::path::Path,
 ) -> Result<(), Error> {
-    let fields = [
+    // In AC: phi, E_x, E_y are the real parts of the amplitudes, E_magnitude the rms value.
+    let mut fields = vec![
         FieldData::new("phi", "V", &sol.potential),
         FieldData::new("E_x", "V/m", &sol.field_x),
         FieldData::new("E_y", "V/m", &sol.field_y),
         FieldData::new("E_magnitude", "V/m", &sol.field_magnitude),
     ];
+    if let Some(im) = &sol.imaginary {
+        fields.extend([
+            FieldData::new("phi_im", "V", &im.potential),
+            FieldData::new("E_x_im", "V/m", &im.field_x),
+            FieldData::new("E_y_im", "V/m", &im.field_y),
+        ]);
+    }
     let states: Vec<BodyState> = scene
         .particles
         .iter()

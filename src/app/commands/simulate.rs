@@ -259,13 +259,17 @@ fn write_snapshot(
         .last
         .as_ref()
         .ok_or("no flow solution at an output time")?;
-    let fields = [
+    // In AC: phi is Re φ̂, E_magnitude the rms field, phi_im is Im φ̂.
+    let mut fields = vec![
         FieldData::new("phi", "V", &el.potential),
         FieldData::new("E_magnitude", "V/m", &el.field_magnitude),
         FieldData::new("u", "m/s", &hy.u),
         FieldData::new("v", "m/s", &hy.v),
         FieldData::new("p", "Pa", &hy.p),
     ];
+    if let Some(im) = &el.imaginary {
+        fields.push(FieldData::new("phi_im", "V", &im.potential));
+    }
     let particles = ParticleRecord::all(states, evals);
     // Each rank hands its own markers to the writer, which gathers them on rank 0.
     let mine: &[_] = &el.markers;

@@ -3,23 +3,27 @@
 //! side, `u_Q − s J(Q − X*)` (as in [`crate::operators::iim::correction`]), so E is second
 //! order on both sides. Boundary faces use the ghost value of their condition.
 
-use super::{ElectricSolver, PotentialSolution};
+use super::geometry::InterfaceGeometry;
+use super::ElectricSolver;
 use crate::physics::ElectricParams;
 use decomposition::{Comm, Field};
 use std::collections::HashMap;
 
-/// `(E_x, E_y, |E|)`, halo filled.
+/// `(E_x, E_y, |E|)` of the potential `u` with jumps `(qs, dq)` (as in
+/// [`super::PotentialSolution`]), halo filled. `electric` gives the electrode values on the
+/// Dirichlet faces; `None` sets them to zero (the imaginary part of an AC amplitude).
 pub fn electric_field(
     comm: &Comm,
     solver: &ElectricSolver,
-    electric: &ElectricParams,
-    sol: &PotentialSolution,
+    electric: Option<&ElectricParams>,
+    geo: &InterfaceGeometry,
+    u: &Field,
+    qs: &[Vec<f64>],
+    dq: &[Vec<f64>],
 ) -> (Field, Field, Field) {
     let g = &solver.slab.grid;
     let h = g.h;
-    let u = &sol.potential;
-    let geo = &sol.geometry;
-    let (qs, dq) = (&sol.q_near, &sol.dq_near);
+    let face = |x: [f64; 2]| electric.map_or(0.0, |e| solver.boundary_value(e, x));
     let mut fix: HashMap<(isize, isize, isize, isize), f64> = HashMap::new();
     // Which owned cells have a fix in which direction: the few cells next to an interface
     // consult the map, the rest of the grid never hashes.
@@ -52,12 +56,12 @@ pub fn electric_field(
                 let (a, b) = (i + di, j + dj);
                 if a < 0 || a >= nx {
                     let xf = if a < 0 { 0.0 } else { g.width };
-                    return 2.0 * solver.boundary_value(electric, [xf, p[1]]) - u[(i, j)];
+                    return 2.0 * face([xf, p[1]]) - u[(i, j)];
                 }
                 if b < 0 || b >= ny {
                     if exact_y {
                         let yf = if b < 0 { 0.0 } else { g.height };
-                        return 2.0 * solver.boundary_value(electric, [p[0], yf]) - u[(i, j)];
+                        return 2.0 * face([p[0], yf]) - u[(i, j)];
                     }
                     return u[(i, j)];
                 }

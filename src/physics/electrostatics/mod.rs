@@ -21,7 +21,9 @@ mod solver;
 
 pub use fields::electric_field;
 pub use report::{ForcesReport, GridReport, ParticleReport};
-pub use solver::{ElectricSolver, InterfaceTraffic, PotentialSolution, WarmState, GHOST};
+pub use solver::{
+    ElectricSolver, ImaginaryPart, InterfaceTraffic, PotentialSolution, WarmState, GHOST,
+};
 
 use crate::grid::SlabGrid;
 use crate::physics::{ElectricParams, FluidParams, Particle};
@@ -139,16 +141,27 @@ impl ParticleForce {
     }
 }
 
+/// The imaginary parts of an AC solve's amplitudes: `Im φ̂` (V) and `Im Ê` (V/m).
+pub struct ImaginaryFields {
+    pub potential: Field,
+    pub field_x: Field,
+    pub field_y: Field,
+}
+
 /// Everything one electric solve produces.
 pub struct ElectricSolution {
+    /// In AC, time averages.
     pub forces: Vec<ParticleForce>,
-    /// φ (V), E components and |E| (V/m), cell-centred, halo filled.
+    /// φ (V), E components and |E| (V/m), cell-centred, halo filled. In AC: `Re φ̂`,
+    /// `Re Ê` and the rms magnitude `√(½ |Ê|²)`.
     pub potential: Field,
     pub field_x: Field,
     pub field_y: Field,
     pub field_magnitude: Field,
+    /// AC only: `Im φ̂` and `Im Ê`.
+    pub imaginary: Option<ImaginaryFields>,
     /// This rank's boundary markers, ordered by particle and index (all of them on one
-    /// rank); [`mst::gather_records`] brings every rank's to rank 0 for an output.
+    /// rank; in AC their fields are `Re Ê` and their traction the time average); [`mst::gather_records`] brings every rank's to rank 0 for an output.
     pub markers: Vec<MarkerRecord>,
     /// Interface GMRES iterations and total multigrid-FGMRES iterations.
     pub iterations: usize,
@@ -164,7 +177,9 @@ pub struct ElectricSolution {
 }
 
 impl ElectricSolver {
-    /// Solves for φ and the DEP forces with the particles at their current poses.
+    /// Solves for φ and the DEP forces with the particles at their current poses. In AC the
+    /// forces and torques are time averages, `⟨T⟩ = ½ ε_f Re(Ê Ê*ᵀ − ½ |Ê|² I)`, which is
+    /// `½ (T(Re Ê) + T(Im Ê))`: each integral runs once per part of the amplitude.
     pub fn solve(
         &mut self,
         comm: &Comm,
@@ -176,30 +191,45 @@ impl ElectricSolver {
         let sol = self.solve_potential(comm, particles)?;
         let eps = fluid.permittivity();
         let before = comm.times().bytes_sent;
-        let (surf, markers) = mst::surface_forces(
+        let geo = &sol.geometry;
+        let (mut surf, mut markers) = mst::surface_forces(
             comm,
-            &sol.geometry,
+            geo,
             &sol.potential,
             &sol.q_near,
             &sol.dq_near,
             particles,
             eps,
         );
+        if let Some(im) = &sol.imaginary {
+            let (si, mi) = mst::surface_forces(
+                comm,
+                geo,
+                &im.potential,
+                &im.q_near,
+                &im.dq_near,
+                particles,
+                eps,
+            );
+            surf = time_average(&surf, &si);
+            for (m, i) in markers.iter_mut().zip(&mi) {
+                m.traction = [
+                    0.5 * (m.traction[0] + i.traction[0]),
+                    0.5 * (m.traction[1] + i.traction[1]),
+                ];
+            }
+        }
         let g = &self.slab.grid;
         let (contour, delta) = if self.opts.contour {
             let delta: Vec<f64> = (0..particles.len())
                 .map(|k| mst::contour_offset(k, particles, g.width, g.height))
                 .collect();
-            let c = mst::contour_forces(
-                comm,
-                &sol.geometry,
-                &sol.potential,
-                particles,
-                eps,
-                g.h,
-                g.nx,
-                &delta,
-            );
+            let on =
+                |u: &Field| mst::contour_forces(comm, geo, u, particles, eps, g.h, g.nx, &delta);
+            let mut c = on(&sol.potential);
+            if let Some(im) = &sol.imaginary {
+                c = time_average(&c, &on(&im.potential));
+            }
             (c, delta)
         } else {
             (
@@ -220,13 +250,42 @@ impl ElectricSolver {
                 contour_offset: *d,
             })
             .collect();
-        let (ex, ey, em) = electric_field(comm, self, electric, &sol);
+        let (ex, ey, mut em) = electric_field(
+            comm,
+            self,
+            Some(electric),
+            geo,
+            &sol.potential,
+            &sol.q_near,
+            &sol.dq_near,
+        );
+        let imaginary = sol.imaginary.as_ref().map(|im| {
+            let (ix, iy, im_mag) = electric_field(
+                comm,
+                self,
+                None,
+                geo,
+                &im.potential,
+                &im.q_near,
+                &im.dq_near,
+            );
+            // The rms field: |E|_rms² = ½ (|Re Ê|² + |Im Ê|²).
+            for (a, b) in em.raw_mut().iter_mut().zip(im_mag.raw()) {
+                *a = (0.5 * (*a * *a + b * b)).sqrt();
+            }
+            ImaginaryFields {
+                potential: im.potential.clone(),
+                field_x: ix,
+                field_y: iy,
+            }
+        });
         Ok(ElectricSolution {
             forces,
             potential: sol.potential,
             field_x: ex,
             field_y: ey,
             field_magnitude: em,
+            imaginary,
             markers,
             iterations: sol.iterations,
             poisson_iterations: sol.poisson_iterations,
@@ -236,6 +295,21 @@ impl ElectricSolver {
             wall_time: t0.elapsed().as_secs_f64(),
         })
     }
+}
+
+/// `½ (a + b)` per particle: the time average of a quadratic load from the loads of the
+/// amplitude's real and imaginary parts.
+fn time_average(a: &[[f64; 3]], b: &[[f64; 3]]) -> Vec<[f64; 3]> {
+    a.iter()
+        .zip(b)
+        .map(|(a, b)| {
+            [
+                0.5 * (a[0] + b[0]),
+                0.5 * (a[1] + b[1]),
+                0.5 * (a[2] + b[2]),
+            ]
+        })
+        .collect()
 }
 
 /// One-shot electric solve and DEP forces (builds the solver, solves once).

@@ -32,6 +32,9 @@ pub struct ParticleReport {
 #[derive(Debug, Clone, serde::Serialize)]
 pub struct ForcesReport {
     pub grid: GridReport,
+    /// Field frequency, Hz (0: DC). In AC the forces and torques are averages over a period
+    /// of the field, for electrode potentials given as amplitudes.
+    pub frequency_hz: f64,
     pub particles: Vec<ParticleReport>,
     pub interface_iterations: usize,
     pub poisson_iterations: usize,
@@ -55,6 +58,14 @@ impl std::fmt::Display for ForcesReport {
             self.relative_residual,
             self.wall_time_seconds
         )?;
+        if self.frequency_hz > 0.0 {
+            writeln!(
+                f,
+                "AC at {:e} Hz: time-averaged forces and torques (as f -> 0, half the DC force at \
+                 the same peak potentials)",
+                self.frequency_hz
+            )?;
+        }
         writeln!(
             f,
             "particle  force_x (N/m)  force_y (N/m)  torque (N m/m)  surface_x      surface_y"
@@ -71,8 +82,9 @@ impl std::fmt::Display for ForcesReport {
 }
 
 impl ForcesReport {
-    pub fn new(grid: &Grid, sol: &ElectricSolution) -> Self {
+    pub fn new(grid: &Grid, frequency_hz: f64, sol: &ElectricSolution) -> Self {
         Self {
+            frequency_hz,
             grid: GridReport {
                 cells: [grid.nx, grid.ny],
                 spacing: grid.h,

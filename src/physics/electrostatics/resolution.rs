@@ -9,7 +9,7 @@
 
 use super::ElectricError;
 use crate::grid::SlabGrid;
-use crate::physics::{check_conductivity, Particle};
+use crate::physics::{check_ac_conductivity, check_conductivity, Particle};
 
 /// Fewest grid cells across a particle's smallest half-width.
 pub const MIN_HALF_WIDTH_CELLS: f64 = 1.5;
@@ -23,14 +23,39 @@ pub const MIN_GAP_CELLS: f64 = 2.0;
 /// Checks the particles against the grid: positive conductivity, resolved, inside the box
 /// with room for the IIM stencils, and apart from each other.
 pub fn validate(slab: &SlabGrid, particles: &[Particle]) -> Result<(), ElectricError> {
-    let g = &slab.grid;
-    let h = g.h;
+    validate_materials(particles, false)?;
+    validate_resolution(slab, particles)
+}
+
+/// The materials' rules: DC needs σ > 0 ([`check_conductivity`]); AC (`ac`) allows σ = 0
+/// and needs a positive, finite relative permittivity.
+pub fn validate_materials(particles: &[Particle], ac: bool) -> Result<(), ElectricError> {
     for (k, p) in particles.iter().enumerate() {
-        if let Err(e) = check_conductivity(p.conductivity) {
+        let sigma = if ac {
+            check_ac_conductivity(p.conductivity).map_err(|e| e.to_string())
+        } else {
+            check_conductivity(p.conductivity).map_err(|e| e.to_string())
+        };
+        if let Err(e) = sigma {
             return Err(ElectricError::Input(format!(
                 "particle {k}: conductivity {e}"
             )));
         }
+        let eps = p.relative_permittivity;
+        if ac && !(eps > 0.0 && eps.is_finite()) {
+            return Err(ElectricError::Input(format!(
+                "particle {k}: an AC field needs a positive, finite relative permittivity, got {eps}"
+            )));
+        }
+    }
+    Ok(())
+}
+
+/// The grid's rules: each particle resolved, inside the walls, and apart from the others.
+pub fn validate_resolution(slab: &SlabGrid, particles: &[Particle]) -> Result<(), ElectricError> {
+    let g = &slab.grid;
+    let h = g.h;
+    for (k, p) in particles.iter().enumerate() {
         let [cx, cy] = p.body.pose.center;
         if !(cx.is_finite() && cy.is_finite() && p.body.pose.angle.is_finite()) {
             return Err(ElectricError::Input(format!(

@@ -19,14 +19,16 @@
 use crate::solvers::krylov::Space;
 use decomposition::{Comm, Field};
 
-/// This rank's part of a jump vector with, in solution space, its potential.
+/// This rank's part of a jump vector (part after part: Re then Im in AC) with, in solution
+/// space, the potential each part induces (empty in residual space).
 #[derive(Debug, Clone)]
 pub struct Augmented {
     pub q: Vec<f64>,
-    pub u: Option<Field>,
+    pub u: Vec<Field>,
 }
 
-/// Dot products over `q` only, exact over the ranks.
+/// Dot products over `q` only, exact over the ranks. In AC this is the real inner product of
+/// `(Re q̂, Im q̂)`, `Re⟨a, b⟩` of the complex vectors: GMRES runs on the real form.
 pub struct AugmentedSpace<'a> {
     pub comm: &'a Comm,
 }
@@ -37,31 +39,38 @@ impl Space<Augmented> for AugmentedSpace<'_> {
     }
     fn axpy(&self, alpha: f64, x: &Augmented, y: &mut Augmented) {
         y.q.iter_mut().zip(&x.q).for_each(|(a, b)| *a += alpha * b);
-        match (&x.u, &mut y.u) {
-            (Some(xu), Some(yu)) => {
-                for (a, b) in yu.raw_mut().iter_mut().zip(xu.raw()) {
-                    *a += alpha * b;
+        match (x.u.is_empty(), y.u.is_empty()) {
+            (false, false) => {
+                for (yu, xu) in y.u.iter_mut().zip(&x.u) {
+                    for (a, b) in yu.raw_mut().iter_mut().zip(xu.raw()) {
+                        *a += alpha * b;
+                    }
                 }
             }
-            (None, None) => {}
-            (Some(xu), None) => {
-                let mut f = xu.clone();
-                f.raw_mut().iter_mut().for_each(|v| *v *= alpha);
-                y.u = Some(f);
+            (true, true) => {}
+            (false, true) => {
+                y.u =
+                    x.u.iter()
+                        .map(|xu| {
+                            let mut f = xu.clone();
+                            f.raw_mut().iter_mut().for_each(|v| *v *= alpha);
+                            f
+                        })
+                        .collect();
             }
-            (None, Some(_)) => panic!("augmented axpy: residual-space vector added to a solution"),
+            (true, false) => panic!("augmented axpy: residual-space vector added to a solution"),
         }
     }
     fn scale(&self, alpha: f64, x: &mut Augmented) {
         x.q.iter_mut().for_each(|v| *v *= alpha);
-        if let Some(u) = &mut x.u {
+        for u in &mut x.u {
             u.raw_mut().iter_mut().for_each(|v| *v *= alpha);
         }
     }
     fn zeros_like(&self, like: &Augmented) -> Augmented {
         Augmented {
             q: vec![0.0; like.q.len()],
-            u: None,
+            u: Vec::new(),
         }
     }
 }

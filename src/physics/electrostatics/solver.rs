@@ -2,14 +2,15 @@
 //! state, reused across particle moves.
 
 use super::geometry::{owner_column, InterfaceGeometry};
-use super::resolution::validate;
+use super::resolution::{validate_materials, validate_resolution};
 use super::schur::{Augmented, AugmentedSpace};
 use super::{ElectricError, ElectricOptions};
 use crate::grid::SlabGrid;
-use crate::physics::{check_conductivity, ElectricParams, FluidParams, Particle};
+use crate::physics::{admittivity, check_conductivity, ElectricParams, FluidParams, Particle};
 use crate::solvers::krylov::{fgmres_inexact, KrylovParams, KrylovReport};
 use crate::solvers::multigrid::{Multigrid, YBoundary};
 use decomposition::{Comm, Field, Layout, Stagger};
+use num_complex::Complex64;
 use std::cell::Cell;
 use std::collections::BTreeMap;
 use std::sync::Arc;
@@ -20,48 +21,58 @@ pub const GHOST: usize = 5;
 /// Keys of the charge parts in the per-particle sums: above every control-point index.
 const COLUMN_KEYS: u64 = 1 << 32;
 
+/// `(q_k, dq_k/dt)` per particle where this rank reads them ([`super::jumps::JumpLayout::expand`]).
+type Expanded = (Vec<Vec<f64>>, Vec<Vec<f64>>);
+
 /// A view of the warm-start state for a checkpoint ([`ElectricSolver::warm_state`]).
 pub struct WarmState<'a> {
     /// Control points per particle.
     pub counts: &'a [usize],
-    /// Global indices (ascending) and jumps of this rank's control points.
+    /// Global indices (ascending) and jumps of this rank's control points: `parts` numbers
+    /// per control point (1 in DC; Re and Im in AC).
     pub ids: &'a [u64],
     pub q: &'a [f64],
-    /// This rank's slab of the particle-induced potential.
-    pub potential: &'a Field,
+    pub parts: usize,
+    /// This rank's slab of the particle-induced potential, one field per part.
+    pub potentials: &'a [Field],
 }
 
 /// What the next solve starts from: control-point counts per particle, the jumps this rank
-/// holds (by global index) and this rank's slab of the potential `φ_q` they induce.
+/// holds (by global index, `u.len()` numbers each) and this rank's slab of the potential
+/// `φ_q` they induce (per part).
 struct Warm {
     counts: Vec<usize>,
     ids: Vec<u64>,
     q: Vec<f64>,
-    u: Field,
+    u: Vec<Field>,
 }
 
 impl Warm {
     /// The jumps moved to the owners of their control points under `geo` (particles move
-    /// between solves), in the order of this rank's control points, with the potential;
-    /// `None` on every rank if some control point found no jump. Collective.
-    fn moved_to(self, comm: &Comm, geo: &InterfaceGeometry) -> Option<(Vec<f64>, Field)> {
+    /// between solves), in the order of this rank's control points (part after part), with
+    /// the potentials; `None` on every rank if some control point found no jump. Collective.
+    fn moved_to(self, comm: &Comm, geo: &InterfaceGeometry) -> Option<(Vec<f64>, Vec<Field>)> {
+        let parts = self.u.len();
         let dest: Vec<usize> = self
             .ids
             .iter()
             .map(|&id| geo.control_owner(id as usize))
             .collect();
-        let (ids, vals) = comm.send_to(&self.ids, &self.q, 1, &dest);
+        let (ids, vals) = comm.send_to(&self.ids, &self.q, parts, &dest);
         let owned: Vec<u64> = geo
             .jumps
             .owned()
             .iter()
             .map(|&(k, m)| (geo.offsets[k] + m) as u64)
             .collect();
-        let mut q = vec![f64::NAN; owned.len()];
+        let n = owned.len();
+        let mut q = vec![f64::NAN; parts * n];
         let mut placed = 0;
-        for (id, v) in ids.iter().zip(vals) {
+        for (id, v) in ids.iter().zip(vals.chunks_exact(parts)) {
             if let Ok(i) = owned.binary_search(id) {
-                q[i] = v;
+                for (p, &vp) in v.iter().enumerate() {
+                    q[p * n + i] = vp;
+                }
                 placed += 1;
             }
         }
@@ -70,7 +81,17 @@ impl Warm {
     }
 }
 
-/// The converged augmented solve.
+/// The imaginary part of an AC solve: `Im φ̂` (no boundary data: the electrode amplitudes are
+/// real) and its jumps, laid out as the real part's.
+pub struct ImaginaryPart {
+    pub potential: Field,
+    pub q: Vec<f64>,
+    pub q_near: Vec<Vec<f64>>,
+    pub dq_near: Vec<Vec<f64>>,
+}
+
+/// The converged augmented solve. In AC, `potential`, `q`, `q_near` and `dq_near` are the
+/// real part of the complex amplitude and `imaginary` holds its imaginary part.
 pub struct PotentialSolution {
     pub geometry: InterfaceGeometry,
     /// Potential φ (halo filled).
@@ -88,6 +109,7 @@ pub struct PotentialSolution {
     /// Bytes this rank sent for the distributed jumps (not the Poisson solves nor the dot
     /// products).
     pub interface_traffic: InterfaceTraffic,
+    pub imaginary: Option<ImaginaryPart>,
 }
 
 /// Bytes one rank sent for the distributed jumps `q` in one solve, and how often.
@@ -106,6 +128,9 @@ pub struct ElectricSolver {
     pub layout: Arc<Layout>,
     mg: Multigrid,
     pub fluid_conductivity: f64,
+    /// Angular frequency ω (rad/s; 0 in DC) and the fluid's admittivity σ_f + iωε_f.
+    omega: f64,
+    fluid_admittivity: Complex64,
     pub opts: ElectricOptions,
     /// Potential of the electrodes (or exact boundary data) alone.
     boundary_solution: Field,
@@ -132,6 +157,12 @@ impl ElectricSolver {
                 "electrode potentials must be finite".into(),
             ));
         }
+        let f = electric.frequency;
+        if !(f >= 0.0 && f.is_finite() && electric.angular_frequency().is_finite()) {
+            return Err(ElectricError::Input(format!(
+                "frequency must be non-negative and finite, got {f} Hz"
+            )));
+        }
         let layout = slab.layout(Stagger::Cell, GHOST, false)?;
         let y_bc = if opts.exact_boundary.is_some() {
             YBoundary::Dirichlet
@@ -154,6 +185,12 @@ impl ElectricSolver {
             layout,
             mg,
             fluid_conductivity: fluid.conductivity,
+            omega: electric.angular_frequency(),
+            fluid_admittivity: admittivity(
+                fluid.conductivity,
+                fluid.relative_permittivity,
+                electric.angular_frequency(),
+            ),
             opts,
             boundary_solution: ub,
             warm: None,
@@ -175,37 +212,62 @@ impl ElectricSolver {
             counts: &w.counts,
             ids: &w.ids,
             q: &w.q,
-            potential: &w.u,
+            parts: w.u.len(),
+            potentials: &w.u,
         })
     }
 
+    /// Parts of the potential this solver solves for: 1 in DC, 2 (Re, Im) in AC.
+    pub fn parts(&self) -> usize {
+        if self.is_ac() {
+            2
+        } else {
+            1
+        }
+    }
+
+    /// True when the field is AC (ω > 0).
+    pub fn is_ac(&self) -> bool {
+        self.omega > 0.0
+    }
+
     /// Restores a state from [`ElectricSolver::warm_state`]: the counts, the jumps of all
-    /// control points by global index, and `potential` in this solver's layout with its
-    /// owned points set (the halo is filled here), so that a restarted run repeats the next
-    /// solve bit for bit. This rank keeps one block of the jumps; the next solve sends each
-    /// to its control point's owner. Collective.
+    /// control points by global index ([`ElectricSolver::parts`] numbers each), and one
+    /// potential per part in this solver's layout with its owned points set (the halo is
+    /// filled here), so that a restarted run repeats the next solve bit for bit. This rank
+    /// keeps one block of the jumps; the next solve sends each to its control point's owner.
+    /// Collective.
     pub fn restore_warm_state(
         &mut self,
         comm: &Comm,
         counts: Vec<usize>,
         q: Vec<f64>,
-        mut potential: Field,
+        mut potentials: Vec<Field>,
     ) -> Result<(), ElectricError> {
-        if potential.layout() != &self.layout || q.len() != counts.iter().sum::<usize>() {
+        let parts = self.parts();
+        let controls = counts.iter().sum::<usize>();
+        if potentials.len() != parts
+            || potentials.iter().any(|u| u.layout() != &self.layout)
+            || q.len() != parts * controls
+        {
             return Err(ElectricError::Input(format!(
-                "warm state: expected the potential's layout and {} jumps, got {} jumps",
-                counts.iter().sum::<usize>(),
+                "warm state: expected {parts} potentials in the solver's layout and {} jumps, \
+                 got {} potentials and {} jumps",
+                parts * controls,
+                potentials.len(),
                 q.len()
             )));
         }
-        potential.fill_halo(comm);
-        let (r, p, n) = (comm.rank(), comm.size(), q.len());
+        for u in &mut potentials {
+            u.fill_halo(comm);
+        }
+        let (r, p, n) = (comm.rank(), comm.size(), controls);
         let block = r * n / p..(r + 1) * n / p;
         self.warm = Some(Warm {
             counts,
             ids: block.clone().map(|i| i as u64).collect(),
-            q: q[block].to_vec(),
-            u: potential,
+            q: q[parts * block.start..parts * block.end].to_vec(),
+            u: potentials,
         });
         Ok(())
     }
@@ -272,75 +334,112 @@ impl ElectricSolver {
     /// particle k: by the discrete Gauss law of the 5-point operator it is the net current
     /// `∮ ∂_n φ ds` through any grid contour enclosing particle k alone. This rank's parts,
     /// one per owned column and particle crossing it, `((column, particle), part)` in column
-    /// order; the particle's owner adds them in global column order, so the charge does not
-    /// depend on the decomposition.
+    /// order, one number per part of the potential (`expanded`); the particle's owner adds
+    /// them in global column order, so the charge does not depend on the decomposition.
     fn charge_parts(
         &self,
         geo: &InterfaceGeometry,
-        qs: &[Vec<f64>],
-        dq: &[Vec<f64>],
-    ) -> BTreeMap<(usize, usize), f64> {
+        expanded: &[Expanded],
+    ) -> BTreeMap<(usize, usize), [f64; 2]> {
         let mut parts = BTreeMap::new();
         for c in &geo.crossings.list {
-            let jd = c.jump_data(&geo.controls[c.particle], &qs[c.particle], &dq[c.particle]);
-            *parts.entry((c.cell.0 as usize, c.particle)).or_insert(0.0) += c.sign * jd.jump(c.d);
+            let k = c.particle;
+            let sum = parts.entry((c.cell.0 as usize, k)).or_insert([0.0; 2]);
+            for (p, (qs, dq)) in expanded.iter().enumerate() {
+                let jd = c.jump_data(&geo.controls[k], &qs[k], &dq[k]);
+                sum[p] += c.sign * jd.jump(c.d);
+            }
         }
         parts
     }
 
-    /// Interface residual `R(q, u)` at this rank's control points (`q` likewise).
+    /// The flux condition at one control point of particle `k`, scaled to the second-kind
+    /// form: `(σ_f ∂_n φ⁺ − σ_k (∂_n φ⁺ − q))/((σ_f + σ_k)/2)`, from `∂_n φ⁺` (`gn`) and `q`
+    /// per part. In AC the conductivities are the admittivities `σ + iωε` and part 0, 1 are
+    /// Re and Im.
+    fn condition(&self, particle: &Particle, gn: [f64; 2], q: [f64; 2]) -> [f64; 2] {
+        if self.is_ac() {
+            let sf = self.fluid_admittivity;
+            let sk = admittivity(
+                particle.conductivity,
+                particle.relative_permittivity,
+                self.omega,
+            );
+            let (gn, q) = (Complex64::new(gn[0], gn[1]), Complex64::new(q[0], q[1]));
+            let r = (sf * gn - sk * (gn - q)) / (0.5 * (sf + sk));
+            [r.re, r.im]
+        } else {
+            let (sf, sk) = (self.fluid_conductivity, particle.conductivity);
+            [(sf * gn[0] - sk * (gn[0] - q[0])) / (0.5 * (sf + sk)), 0.0]
+        }
+    }
+
+    /// Interface residual `R(q, u)` at this rank's control points, part after part (`q`
+    /// likewise; one `u` per part).
     fn interface_residual(
         &self,
         comm: &Comm,
         geo: &InterfaceGeometry,
         particles: &[Particle],
         q: &[f64],
-        u: &Field,
+        u: &[&Field],
     ) -> Vec<f64> {
         let before = comm.times().bytes_sent;
-        let (qs, dq) = geo.jumps.expand(comm, &geo.controls, q);
-        let sf = self.fluid_conductivity;
-        let mut r = Vec::with_capacity(geo.fits.len());
-        // Per particle, three sums formed on its owner: Σ w R_m in control order, Σ w, and
-        // the net charge in column order (control keys sort before column keys; the +0.0
-        // each item adds to the other sums changes no bit).
-        let (mut keys, mut bins, mut vals) = (vec![], vec![], vec![]);
-        for f in &geo.fits {
-            let (k, m) = (f.particle, f.index);
-            let jd = geo.controls[k].at_control(m, &qs[k], &dq[k]);
-            let g = f.fit.eval(u, jd.q, jd.dq_ds);
-            let gn = g[1] * jd.normal[0] + g[2] * jd.normal[1];
-            let sk = particles[k].conductivity;
-            let rm = (sf * gn - sk * (gn - jd.q)) / (0.5 * (sf + sk));
-            let w = geo.controls[k].markers.markers[m].weight;
-            r.push(rm);
-            keys.push(m as u64);
-            bins.push(k);
-            vals.extend([w * rm, w, 0.0]);
-        }
-        for ((col, k), part) in self.charge_parts(geo, &qs, &dq) {
-            keys.push(COLUMN_KEYS + col as u64);
-            bins.push(k);
-            vals.extend([0.0, 0.0, part]);
-        }
-        let sums = comm.owner_sums(&keys, &bins, &vals, 3, &geo.owners);
-        // Replace the weighted mean of the local conditions by the particle's net charge,
-        // zero in the continuum. Without it, at σ_k ≫ σ_f the O(h²) errors in ∮ ∂_n φ⁻ are
-        // amplified by σ_k/σ_f into a spurious charge. The discrete charge (rather than the
-        // flux of the fitted gradients, used before) makes the net current through any
-        // enclosing contour vanish for the grid solution itself: measured, it removed the
-        // force error Q E of a residual charge Q (3.2% of the ellipse force at 256²).
-        let out = geo
-            .fits
-            .iter()
-            .zip(r)
-            .map(|(f, rm)| {
-                let s = &sums[3 * f.particle..3 * f.particle + 3];
-                rm + (s[2] - s[0]) / s[1]
+        let parts = u.len();
+        let n = geo.fits.len();
+        let expanded: Vec<Expanded> = (0..parts)
+            .map(|p| {
+                geo.jumps
+                    .expand(comm, &geo.controls, &q[p * n..(p + 1) * n])
             })
             .collect();
+        let mut r = vec![0.0; parts * n];
+        // Per particle and part, three sums formed on its owner: Σ w R_m in control order,
+        // Σ w, and the net charge in column order (control keys sort before column keys;
+        // the +0.0 each item adds to the other sums changes no bit).
+        let (mut keys, mut bins, mut vals) = (vec![], vec![], vec![]);
+        for (i, f) in geo.fits.iter().enumerate() {
+            let (k, m) = (f.particle, f.index);
+            let (mut gn, mut qm) = ([0.0; 2], [0.0; 2]);
+            for (p, (qs, dq)) in expanded.iter().enumerate() {
+                let jd = geo.controls[k].at_control(m, &qs[k], &dq[k]);
+                let g = f.fit.eval(u[p], jd.q, jd.dq_ds);
+                gn[p] = g[1] * jd.normal[0] + g[2] * jd.normal[1];
+                qm[p] = jd.q;
+            }
+            let rm = self.condition(&particles[k], gn, qm);
+            let w = geo.controls[k].markers.markers[m].weight;
+            keys.push(m as u64);
+            bins.push(k);
+            for p in 0..parts {
+                r[p * n + i] = rm[p];
+                vals.extend([w * rm[p], w, 0.0]);
+            }
+        }
+        for ((col, k), part) in self.charge_parts(geo, &expanded) {
+            keys.push(COLUMN_KEYS + col as u64);
+            bins.push(k);
+            for c in &part[..parts] {
+                vals.extend([0.0, 0.0, *c]);
+            }
+        }
+        let width = 3 * parts;
+        let sums = comm.owner_sums(&keys, &bins, &vals, width, &geo.owners);
+        // Replace the weighted mean of the local conditions by the particle's net charge,
+        // zero in the continuum (in AC, zero net complex current). Without it, at σ_k ≫ σ_f
+        // the O(h²) errors in ∮ ∂_n φ⁻ are amplified by σ_k/σ_f into a spurious charge. The
+        // discrete charge (rather than the flux of the fitted gradients, used before) makes
+        // the net current through any enclosing contour vanish for the grid solution itself:
+        // measured, it removed the force error Q E of a residual charge Q (3.2% of the
+        // ellipse force at 256²).
+        for p in 0..parts {
+            for (f, rm) in geo.fits.iter().zip(&mut r[p * n..(p + 1) * n]) {
+                let s = &sums[width * f.particle + 3 * p..width * f.particle + 3 * p + 3];
+                *rm += (s[2] - s[0]) / s[1];
+            }
+        }
         self.count(true, comm.times().bytes_sent - before);
-        out
+        r
     }
 
     /// Relative tolerance of an inner Poisson solve: `wanted` if inexact solves are on,
@@ -356,13 +455,17 @@ impl ElectricSolver {
     }
 
     /// Solves for the potential with the particles at their current poses; warm-starts
-    /// from the previous solve when the control-point counts are unchanged.
+    /// from the previous solve when the control-point counts are unchanged. In AC the
+    /// unknowns are the complex jumps `q̂` as two real parts: the grid operator is real, so
+    /// each GMRES step solves one Poisson problem per part, and the admittivities mix the
+    /// parts only in the interface condition ([`ElectricSolver::condition`]).
     pub fn solve_potential(
         &mut self,
         comm: &Comm,
         particles: &[Particle],
     ) -> Result<PotentialSolution, ElectricError> {
-        validate(&self.slab, particles)?;
+        validate_materials(particles, self.is_ac())?;
+        validate_resolution(&self.slab, particles)?;
         let geo = InterfaceGeometry::new(
             comm,
             &self.slab,
@@ -370,34 +473,40 @@ impl ElectricSolver {
             particles,
             self.opts.control_spacing,
         )?;
+        let parts = self.parts();
+        let n = geo.jumps.len();
         let counts: Vec<usize> = geo.controls.iter().map(|c| c.len()).collect();
         self.traffic.set(InterfaceTraffic::default());
         let mut poisson_its = 0;
         let mut failed = false;
-        // Right-hand side −R(0, φ_b).
-        let zero = vec![0.0; geo.jumps.len()];
-        let rb = self.interface_residual(comm, &geo, particles, &zero, &self.boundary_solution);
+        // Right-hand side −R(0, φ_b); the electrodes' potential is real.
+        let zero = vec![0.0; parts * n];
+        let zero_field = Field::zeros(self.layout.clone());
+        let boundary: Vec<&Field> = [&self.boundary_solution, &zero_field][..parts].to_vec();
+        let rb = self.interface_residual(comm, &geo, particles, &zero, &boundary);
         let rhs = Augmented {
             q: rb.iter().map(|v| -v).collect(),
-            u: None,
+            u: Vec::new(),
         };
         // Initial guess: the previous q, with its potential under the new geometry.
         let warm = self
             .warm
             .take()
-            .filter(|w| w.counts == counts)
+            .filter(|w| w.counts == counts && w.u.len() == parts)
             .and_then(|w| w.moved_to(comm, &geo));
         let mut x = match warm {
             Some((q, mut u)) => {
-                let r = self.correction_rhs(comm, &geo, &q);
                 // Its error stays in the final potential: hold it below the outer tolerance.
                 let tol = self.inner_tolerance(0.2 * self.opts.rtol);
-                poisson_its += self.poisson(comm, &r, &mut u, tol, &mut failed);
-                Augmented { q, u: Some(u) }
+                for (p, u) in u.iter_mut().enumerate() {
+                    let r = self.correction_rhs(comm, &geo, &q[p * n..(p + 1) * n]);
+                    poisson_its += self.poisson(comm, &r, u, tol, &mut failed);
+                }
+                Augmented { q, u }
             }
             None => Augmented {
-                q: vec![0.0; geo.jumps.len()],
-                u: Some(Field::zeros(self.layout.clone())),
+                q: vec![0.0; parts * n],
+                u: vec![Field::zeros(self.layout.clone()); parts],
             },
         };
         let params = KrylovParams {
@@ -417,18 +526,23 @@ impl ElectricSolver {
             fgmres_inexact(
                 &AugmentedSpace { comm },
                 |z: &Augmented, w: &mut Augmented| {
-                    let u = z.u.as_ref().expect("solution-space vector");
-                    w.q = me.interface_residual(comm, geo, particles, &z.q, u);
-                    w.u = None;
+                    assert_eq!(z.u.len(), parts, "solution-space vector");
+                    let u: Vec<&Field> = z.u.iter().collect();
+                    w.q = me.interface_residual(comm, geo, particles, &z.q, &u);
+                    w.u = Vec::new();
                 },
                 |v: &Augmented, z: &mut Augmented, res: f64| {
-                    let r = me.correction_rhs(comm, geo, &v.q);
-                    let mut u = Field::zeros(me.layout.clone());
                     // Inexact Krylov: step k may leave an error ~ rtol |b| / |r_{k-1}|.
                     let tol = me.inner_tolerance(0.2 * me.opts.rtol * bnorm / res.max(1e-300));
-                    *inner += me.poisson(comm, &r, &mut u, tol, inner_failed);
+                    z.u = (0..parts)
+                        .map(|p| {
+                            let r = me.correction_rhs(comm, geo, &v.q[p * n..(p + 1) * n]);
+                            let mut u = Field::zeros(me.layout.clone());
+                            *inner += me.poisson(comm, &r, &mut u, tol, inner_failed);
+                            u
+                        })
+                        .collect();
                     z.q = v.q.clone();
-                    z.u = Some(u);
                 },
                 &rhs,
                 &mut x,
@@ -447,14 +561,34 @@ impl ElectricSolver {
                 residual: rep.residual / rep.rhs_norm,
             });
         }
-        let uq = x.u.take().expect("solution-space vector");
+        let uq = std::mem::take(&mut x.u);
         let mut potential = self.boundary_solution.clone();
-        for (a, b) in potential.raw_mut().iter_mut().zip(uq.raw()) {
+        for (a, b) in potential.raw_mut().iter_mut().zip(uq[0].raw()) {
             *a += b;
         }
         potential.fill_halo(comm);
-        let q = x.q.clone();
+        let q = x.q[..n].to_vec();
         let (q_near, dq_near) = self.counted(comm, || geo.jumps.expand(comm, &geo.controls, &q));
+        let imaginary = (parts == 2).then(|| {
+            let mut potential = uq[1].clone();
+            potential.fill_halo(comm);
+            let q = x.q[n..].to_vec();
+            let (q_near, dq_near) =
+                self.counted(comm, || geo.jumps.expand(comm, &geo.controls, &q));
+            ImaginaryPart {
+                potential,
+                q,
+                q_near,
+                dq_near,
+            }
+        });
+        // The warm state holds each control point's parts together, as checkpoints store them.
+        let mut q_warm = vec![0.0; parts * n];
+        for p in 0..parts {
+            for i in 0..n {
+                q_warm[parts * i + p] = x.q[p * n + i];
+            }
+        }
         self.warm = Some(Warm {
             counts,
             ids: geo
@@ -463,7 +597,7 @@ impl ElectricSolver {
                 .iter()
                 .map(|&(k, m)| (geo.offsets[k] + m) as u64)
                 .collect(),
-            q: x.q,
+            q: q_warm,
             u: uq,
         });
         Ok(PotentialSolution {
@@ -480,6 +614,7 @@ impl ElectricSolver {
             } else {
                 0.0
             },
+            imaginary,
         })
     }
 

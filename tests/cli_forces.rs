@@ -2,8 +2,6 @@
 //! obey the scene's symmetry and agree bitwise across rank counts, and the HDF5 file is the
 //! same per `h5diff` (the `/run` group, which records the rank count, excluded).
 
-use testing::Bounded;
-
 use std::path::Path;
 
 /// Two equal circles mirror-symmetric about x = W/2 on a horizontal line: the forces are
@@ -30,15 +28,8 @@ png = true
 "#;
 
 fn run(ranks: usize, dir: &Path) -> serde_json::Value {
-    let out = testing::depsim(ranks, dir, &["forces", "scene.toml", "--json"])
-        .bounded_output()
-        .expect("mpirun not found: install OpenMPI (scripts/setup.sh)");
-    assert!(
-        out.status.success(),
-        "{ranks} ranks: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    serde_json::from_slice(&out.stdout).expect("stdout is one JSON document")
+    let out = testing::depsim_stdout(ranks, dir, &["forces", "scene.toml", "--json"]);
+    serde_json::from_slice(&out).expect("stdout is one JSON document")
 }
 
 fn f(v: &serde_json::Value, k: usize, key: &str, c: usize) -> f64 {

@@ -95,6 +95,21 @@ pub enum Command {
         #[arg(long, value_name = "SIZE", value_parser = parse_size)]
         max_memory: Option<f64>,
     },
+    /// AC frequency sweep: time-averaged force and torque on every particle against frequency,
+    /// and each particle's induced dipole alone in the cell against the analytic 2D
+    /// Clausius–Mossotti factor, with the crossover frequencies.
+    Spectrum {
+        scene: PathBuf,
+        /// Logarithmic sweep START:STOP:N, Hz (for example 1e3:1e8:26).
+        #[arg(long, value_name = "START:STOP:N")]
+        frequencies: crate::app::commands::spectrum::Sweep,
+        /// Print JSON on stdout instead of a table.
+        #[arg(long)]
+        json: bool,
+        /// Refuse to start above this estimated peak memory per rank (see `run`).
+        #[arg(long, value_name = "SIZE", value_parser = parse_size)]
+        max_memory: Option<f64>,
+    },
     /// Run a solver benchmark (run time against error); prints markdown tables.
     Bench {
         /// What to benchmark: electric, hydro, coupled (one coupled velocity evaluation of
@@ -280,6 +295,17 @@ fn dispatch(command: &Command, env: &Environment, log: &Log) -> Result<(), Failu
             memory_gate(&scene, Costed::Velocities, env, *max_memory)?;
             velocities(&scene, env, *json)
         }
+        Command::Spectrum {
+            scene,
+            frequencies,
+            json,
+            max_memory,
+        } => {
+            let scene = load_scene(Some(scene), env, &limits)?;
+            spectrum_inputs(&scene)?;
+            memory_gate(&scene, Costed::Forces, env, *max_memory)?;
+            spectrum(&scene, env, frequencies, *json)
+        }
         Command::Bench {
             what,
             cells,
@@ -464,6 +490,50 @@ pub fn forces(scene: &Scene, env: &Environment, json: bool) -> Result<(), Failur
 pub fn velocities(scene: &Scene, env: &Environment, json: bool) -> Result<(), Failure> {
     let report =
         crate::app::commands::velocities::velocities(scene, env.comm()).map_err(Failure::Failed)?;
+    print_report(env, &report, json)
+}
+
+/// A sweep needs every particle's permittivity, which a DC scene may leave out.
+fn spectrum_inputs(scene: &Scene) -> Result<(), Failure> {
+    let errors: Vec<SceneError> = scene
+        .particles
+        .iter()
+        .enumerate()
+        .filter(|(_, p)| p.relative_permittivity.is_nan() || p.relative_permittivity <= 0.0)
+        .map(|(i, _)| {
+            SceneError::new(
+                format!("particles[{i}].relative_permittivity"),
+                None,
+                "missing: a frequency sweep needs every particle's relative permittivity",
+            )
+        })
+        .collect();
+    if errors.is_empty() {
+        Ok(())
+    } else {
+        Err(Failure::Invalid(SceneErrors {
+            source: scene.source.clone(),
+            errors,
+        }))
+    }
+}
+
+/// `depsim spectrum`: the sweep's report on stdout; its plots where the scene's `[output]`
+/// asks for pictures.
+pub fn spectrum(
+    scene: &Scene,
+    env: &Environment,
+    sweep: &crate::app::commands::spectrum::Sweep,
+    json: bool,
+) -> Result<(), Failure> {
+    use crate::app::commands::spectrum;
+    let report = spectrum::spectrum(scene, env.comm(), sweep).map_err(Failure::Failed)?;
+    if scene.output.png && env.comm().is_root() {
+        let dir = &scene.output.directory;
+        std::fs::create_dir_all(dir)
+            .map_err(|e| Failure::Failed(format!("{}: {e}", dir.display()).into()))?;
+        spectrum::draw(&report, dir).map_err(Failure::Failed)?;
+    }
     print_report(env, &report, json)
 }
 

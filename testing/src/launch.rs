@@ -48,6 +48,18 @@ pub fn depsim(ranks: usize, dir: &Path, args: &[&str]) -> Command {
     cmd
 }
 
+/// Runs [`depsim`] to its end (bounded in time), asserting success: its standard output.
+pub fn depsim_stdout(ranks: usize, dir: &Path, args: &[&str]) -> Vec<u8> {
+    let out = crate::Bounded::bounded_output(&mut depsim(ranks, dir, args))
+        .expect("mpirun not found: install OpenMPI (scripts/setup.sh)");
+    assert!(
+        out.status.success(),
+        "depsim {args:?} on {ranks} ranks: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    out.stdout
+}
+
 /// Runs [`depsim`] to its end (bounded in time): its exit code and its standard error.
 pub fn depsim_stderr(ranks: usize, dir: &Path, args: &[&str]) -> (Option<i32>, String) {
     let out = crate::Bounded::bounded_output(&mut depsim(ranks, dir, args)).unwrap();

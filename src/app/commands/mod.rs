@@ -6,6 +6,7 @@ pub mod check;
 pub mod forces;
 pub mod restart;
 pub mod simulate;
+pub mod spectrum;
 pub mod velocities;
 
 use crate::dynamics::coupled::CoupledModel;

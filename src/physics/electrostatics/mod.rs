@@ -10,6 +10,7 @@
 //! electrode solution and the last `q` and potential, so a solve after a small particle move
 //! starts from the previous one. [`solve_forces`] is the one-shot entry.
 
+pub mod dipole;
 mod fields;
 pub mod geometry;
 pub mod jumps;

@@ -231,6 +231,26 @@ impl ElectricSolver {
         self.omega > 0.0
     }
 
+    /// Drives the same electrodes at another frequency (Hz), keeping the multigrid
+    /// hierarchy, the electrodes' solution (both independent of ω) and the warm start, which
+    /// a frequency sweep then carries from one frequency to the next.
+    pub fn set_frequency(
+        &mut self,
+        fluid: &FluidParams,
+        frequency: f64,
+    ) -> Result<(), ElectricError> {
+        let omega = std::f64::consts::TAU * frequency;
+        if !(frequency >= 0.0 && omega.is_finite()) {
+            return Err(ElectricError::Input(format!(
+                "frequency must be non-negative and finite, got {frequency} Hz"
+            )));
+        }
+        self.omega = omega;
+        self.fluid_admittivity =
+            admittivity(fluid.conductivity, fluid.relative_permittivity, omega);
+        Ok(())
+    }
+
     /// Restores a state from [`ElectricSolver::warm_state`]: the counts, the jumps of all
     /// control points by global index ([`ElectricSolver::parts`] numbers each), and one
     /// potential per part in this solver's layout with its owned points set (the halo is

@@ -8,6 +8,8 @@
 //!   the checkpoint before it, and ends with the uninterrupted run's trajectories byte for
 //!   byte. A flip in the last chunk of the potential, which on 2 ranks only rank 1 reads, is
 //!   found there and agreed on by both ranks.
+//! - A complete run whose final checkpoint is damaged in its arrays continues from the one
+//!   before it (on 1 and 2 ranks), rather than being reported complete.
 //! - Every checkpoint damaged: exit code 2, each fault listed, the directory unchanged.
 //! - The checksums do not depend on the rank count: a 2-rank run's checkpoints hold the
 //!   1-rank run's arrays and sums byte for byte, and verify when read by slab on 3 ranks.
@@ -135,22 +137,36 @@ fn cases(default: u32) -> u32 {
 /// Restarts a copy of the cut run whose newest checkpoint is `d`-damaged, on `ranks`.
 fn restart_past(r: &Runs, n: usize, ranks: usize, d: Damage) -> Result<(), TestCaseError> {
     let dir = r.base.join(format!("case{n}"));
-    copy_dir(&r.cut, &dir.join("out"));
-    let bytes = std::fs::read(&r.newest).unwrap();
-    let target = dir.join("out").join(r.newest.file_name().unwrap());
+    restart_damaged(r, &r.cut, [&r.newest, &r.older], &dir, ranks, d)
+}
+
+/// Restarts, on `ranks`, a copy of the run directory `from` (as `dir/out`) whose checkpoint
+/// `skipped` is `d`-damaged: the run warns naming it, continues from `used` and ends with
+/// the uninterrupted run's trajectories byte for byte.
+fn restart_damaged(
+    r: &Runs,
+    from: &Path,
+    [skipped, used]: [&PathBuf; 2],
+    dir: &Path,
+    ranks: usize,
+    d: Damage,
+) -> Result<(), TestCaseError> {
+    copy_dir(from, &dir.join("out"));
+    let bytes = std::fs::read(skipped).unwrap();
+    let target = dir.join("out").join(skipped.file_name().unwrap());
     std::fs::write(&target, damaged(&bytes, d)).unwrap();
-    let (code, err) = run(ranks, &dir, &["run", "--restart", "out"]);
+    let (code, err) = run(ranks, dir, &["run", "--restart", "out"]);
     let name = |p: &PathBuf| format!("out/{}", p.file_name().unwrap().to_str().unwrap());
     prop_assert_eq!(code, Some(0), "{} rank(s), {:?}: {}", ranks, d, err);
     prop_assert!(
-        err.contains(&format!("warning: checkpoint {}", name(&r.newest))),
+        err.contains(&format!("warning: checkpoint {}", name(skipped))),
         "{} rank(s), {:?}: no warning: {}",
         ranks,
         d,
         err
     );
     prop_assert!(
-        err.contains(&format!("restarting from {}", name(&r.older))),
+        err.contains(&format!("restarting from {}", name(used))),
         "{} rank(s), {:?}: {}",
         ranks,
         d,
@@ -163,22 +179,27 @@ fn restart_past(r: &Runs, n: usize, ranks: usize, d: Damage) -> Result<(), TestC
         ranks,
         d
     );
-    std::fs::remove_dir_all(&dir).unwrap();
+    std::fs::remove_dir_all(dir).unwrap();
     Ok(())
+}
+
+/// The offset of the last value of the potential, which on 2 ranks (48 of 96 columns each)
+/// rank 1 alone reads.
+fn last_of_potential(path: &Path) -> usize {
+    let header = checkpoint::verify_file(path).unwrap();
+    let phi = header
+        .arrays
+        .iter()
+        .find(|a| a.name == "force.phi")
+        .unwrap();
+    phi.offset as usize + 8 * phi.len() - 8
 }
 
 #[test]
 fn a_damaged_checkpoint_is_skipped_and_the_run_is_the_same() {
     let r = runs("random");
     let len = std::fs::read(&r.newest).unwrap().len();
-    // Rank 1 alone reads the last chunk of the potential (2 ranks, 48 of 96 columns each).
-    let header = checkpoint::verify_file(&r.newest).unwrap();
-    let phi = header
-        .arrays
-        .iter()
-        .find(|a| a.name == "force.phi")
-        .unwrap();
-    let last = phi.offset as usize + 8 * phi.len() - 8;
+    let last = last_of_potential(&r.newest);
     restart_past(&r, 0, 2, Damage::Flip { at: last, bit: 52 }).unwrap();
 
     let mut runner = TestRunner::new_with_rng(
@@ -207,6 +228,26 @@ fn a_damaged_checkpoint_is_skipped_and_the_run_is_the_same() {
         n.get(),
         t0.elapsed().as_secs_f64()
     );
+    std::fs::remove_dir_all(r.base).unwrap();
+}
+
+/// A complete run whose final checkpoint is damaged in its arrays (its header intact, at the
+/// scene's end) is not "already complete": the final checkpoint is skipped with a warning and
+/// the run continues from the one before, to the same trajectories.
+#[test]
+fn a_complete_run_with_a_damaged_final_checkpoint_continues_from_the_one_before() {
+    let r = runs("complete");
+    let out = r.base.join("out");
+    let cks = checkpoint::list(&out).unwrap();
+    let last = last_of_potential(&cks[0]);
+    for (n, ranks, d) in [
+        (0, 1, Damage::Flip { at: last, bit: 52 }),
+        (1, 2, Damage::Flip { at: last, bit: 52 }),
+        (2, 2, Damage::Flip { at: 48, bit: 0 }),
+    ] {
+        let dir = r.base.join(format!("complete{n}"));
+        restart_damaged(&r, &out, [&cks[0], &cks[1]], &dir, ranks, d).unwrap();
+    }
     std::fs::remove_dir_all(r.base).unwrap();
 }
 

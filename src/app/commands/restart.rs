@@ -1,11 +1,11 @@
 //! `depsim run --restart DIR`: the checkpoint a run continues from, and the scene it runs.
 //!
 //! ```text
-//!   checkpoints of DIR, newest first ──▶ open: preamble, header verified ─┐ fails: warn,
-//!     scene = the one given, or the checkpoint's own text                 │ try the next
+//!   checkpoints of DIR, newest first ──▶ open: preamble, header verified ────┐ fails: warn,
+//!     load this rank's slabs of the checkpoint's grid, every chunk verified  ┘ try the next
+//!     scene = the one given, or the checkpoint's own text
 //!     same physics and discretisation? (scene::compare)  no ─▶ exit 2, key named
 //!     not yet at its end?                                 no ─▶ exit 2
-//!     load this rank's slabs, every chunk verified ───────────────────────┘
 //!   none intact ─▶ exit 2, every fault listed, nothing written
 //! ```
 //!
@@ -68,6 +68,9 @@ pub fn select(
                 continue;
             }
         };
+        // The checkpoint is verified completely (every array, read by the slabs of its own
+        // scene's grid) before anything is decided from it: a damaged one is skipped, even
+        // when its header says the run is complete or names another scene.
         let own = format!("the scene stored in {}", path.display());
         let before = match Scene::from_toml(&file.header().scene, &own, limits) {
             Ok(s) => s,
@@ -76,11 +79,24 @@ pub fn select(
                 return Err(e);
             }
         };
+        let slab = match slab_grid(&before, comm) {
+            Ok(s) => s,
+            Err(e) => {
+                file.close();
+                return Err(refused(&own, "domain.cells", e.to_string()));
+            }
+        };
+        let ck = match file.load(comm, &slab.partition) {
+            Ok(ck) => ck,
+            Err(e) => {
+                skip(e.to_string(), &mut faults);
+                continue;
+            }
+        };
         let scene = given.clone().unwrap_or_else(|| before.clone());
         match restart_changes(&before, &scene, limits) {
             Ok(changes) if changes.is_empty() => {}
             Ok(changes) => {
-                file.close();
                 return Err(SceneErrors {
                     source: scene.source.clone(),
                     errors: changes
@@ -89,46 +105,31 @@ pub fn select(
                         .collect(),
                 });
             }
-            Err(e) => {
-                file.close();
-                return Err(refused(&scene.source, "", e));
-            }
+            Err(e) => return Err(refused(&scene.source, "", e)),
         }
-        if file.header().time >= scene.time.end {
-            let t = file.header().time;
-            file.close();
+        if ck.header.time >= scene.time.end {
             return Err(refused(
                 &scene.source,
                 "time.end",
                 format!(
-                    "the run is already complete: its newest checkpoint is at t = {t} s, the \
-                     scene ends at {} s; extend [time] end to go on",
-                    scene.time.end
+                    "the run is already complete: its newest intact checkpoint is at t = {} s, \
+                     the scene ends at {} s; extend [time] end to go on",
+                    ck.header.time, scene.time.end
                 ),
             ));
         }
-        let slab = match slab_grid(&scene, comm) {
-            Ok(s) => s,
-            Err(e) => {
-                file.close();
-                return Err(refused(&scene.source, "domain.cells", e.to_string()));
+        match check_restart(&ck, scene.particles.len(), scene.time.end) {
+            Ok(()) => {
+                log.info(format_args!("restarting from {}", path.display()));
+                return Ok((
+                    scene,
+                    Restart {
+                        dir: dir.to_path_buf(),
+                        checkpoint: ck,
+                    },
+                ));
             }
-        };
-        match file.load(comm, &slab.partition) {
-            Ok(ck) => match check_restart(&ck, scene.particles.len(), scene.time.end) {
-                Ok(()) => {
-                    log.info(format_args!("restarting from {}", path.display()));
-                    return Ok((
-                        scene,
-                        Restart {
-                            dir: dir.to_path_buf(),
-                            checkpoint: ck,
-                        },
-                    ));
-                }
-                Err(e) => skip(format!("checkpoint {}: {e}", path.display()), &mut faults),
-            },
-            Err(e) => skip(e.to_string(), &mut faults),
+            Err(e) => skip(format!("checkpoint {}: {e}", path.display()), &mut faults),
         }
     }
     let mut errors: Vec<SceneError> = faults

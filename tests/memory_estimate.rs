@@ -35,34 +35,27 @@ fn peak_rss(ranks: usize, dir: &std::path::Path, args: &[&str]) -> f64 {
 
 #[test]
 fn estimated_peak_memory_is_within_a_quarter_of_the_measured() {
-    // (cells, command, ranks, electric restart): the grid terms dominate the base from 512²
-    // on. The default restart of 12 is an upper bound that a 5-iteration cold 1024² `forces`
-    // solve does not fill (+30%, docs/robustness.md); with 4 the basis fills and restarts.
-    // At the tolerances 1e-7 / 1e-8 (the defaults before 2026-12-22): at the present
-    // 1e-5 / 1e-6 a cold `forces` solve takes 4 interface iterations of about 4 Poisson
-    // iterations each, fewer than the estimate's bound counts, and the 512² `forces` rows
-    // come out +34% (1 rank) and +32% (2 ranks), on the safe side (docs/robustness.md).
+    // (cells, command, ranks) at the scene's solver defaults: the grid terms dominate the
+    // base from 512² on. The estimate counts the interface GMRES basis full (the default
+    // restart of 12); a cold `forces` solve of this scene converges in 4 iterations, so the
+    // `forces` rows are the high ones (docs/robustness.md, "Memory per rank").
     let cases = [
-        (512, Command::Forces, 1, 12),
-        (512, Command::Velocities, 1, 12),
-        (512, Command::Run, 1, 12),
-        (512, Command::Forces, 2, 12),
-        (512, Command::Velocities, 2, 12),
-        (1024, Command::Velocities, 1, 12),
-        (1024, Command::Forces, 1, 4),
+        (512, Command::Forces, 1),
+        (512, Command::Velocities, 1),
+        (512, Command::Run, 1),
+        (512, Command::Forces, 2),
+        (512, Command::Velocities, 2),
+        (1024, Command::Velocities, 1),
+        (1024, Command::Forces, 1),
     ];
     let mut report = Vec::new();
     let mut worst = 0.0f64;
-    for (n, command, ranks, restart) in cases {
+    for (n, command, ranks) in cases {
         let cells = format!("[{n}, {n}]");
-        let restart = restart.to_string();
         let text = testing::two_circles(&[
             ("domain.cells", &cells),
             ("time.end", "0.05"),
             ("output.checkpoint_every", "0.05"),
-            ("solver.electric_restart", &restart),
-            ("solver.electric_tolerance", "1e-7"),
-            ("solver.fluid_tolerance", "1e-8"),
         ]);
         let scene = Scene::from_toml(&text, "memory test", &Limits::ranks(ranks)).unwrap();
         let dir = testing::scratch(&format!("memory-{n}-{}-{ranks}", command.name()), &text);
@@ -71,7 +64,7 @@ fn estimated_peak_memory_is_within_a_quarter_of_the_measured() {
         let error = estimated / measured - 1.0;
         worst = worst.max(error.abs());
         report.push(format!(
-            "{n}² {} on {ranks}, restart {restart}: estimated {}, measured {}, {:+.1}%",
+            "{n}² {} on {ranks}: estimated {}, measured {}, {:+.1}%",
             command.name(),
             Bytes(estimated),
             Bytes(measured),

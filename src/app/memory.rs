@@ -23,9 +23,10 @@
 //!
 //! Units: bytes. `E` is one field of the electric solver on this rank (ghost width 5), `S`
 //! one field of the Stokes solver (ghost width 2). Counts of Krylov vectors follow the
-//! solver options: the restart lengths of the scene, and, for the multigrid-preconditioned
-//! Poisson solves (whose iteration counts do not depend on the grid), the iterations its
-//! contraction needs to reach the tolerance. Checked against the measured peak resident set
+//! solver options and the solves' iterations, as the bases grow one vector an iteration: the
+//! restart lengths of the scene, and, for the multigrid-preconditioned Poisson solves and the
+//! interface solve of circles (whose iteration counts do not depend on the grid), the
+//! iterations their contraction needs to reach the tolerance, when fewer. Checked against the measured peak resident set
 //! size in `tests/memory_estimate.rs` and docs/robustness.md ("Memory per rank").
 
 use crate::dynamics::stepper::{BodyState, Evaluation};
@@ -34,7 +35,7 @@ use crate::physics::electrostatics::mst::MarkerRecord;
 use crate::physics::electrostatics::GHOST as ELECTRIC_GHOST;
 use crate::physics::hydrodynamics::{HydroMethod, HydroOptions};
 use crate::physics::FluidModel;
-use crate::scene::{Scene, MIN_COLUMNS_PER_RANK};
+use crate::scene::{Scene, ShapeKind, MIN_COLUMNS_PER_RANK};
 use crate::solvers::multigrid::coarsest;
 use crate::solvers::stokes::GHOST as STOKES_GHOST;
 use decomposition::Partition;
@@ -53,16 +54,28 @@ pub const BASE: f64 = 23.0 * MIB;
 /// "plain Poisson its"), 0.052 per iteration.
 const POISSON_CONTRACTION: f64 = 0.052;
 
+/// Contraction of one interface GMRES iteration when every particle is a circle: a
+/// circle's adjoint double-layer operator maps onto constants, so the iterations resolve the
+/// particles' interaction only. Cold solves of the two-circle test scene take 4 iterations to
+/// 1e-5, 5 to 1e-7 and 9 to 1e-12 (docs/robustness.md, "Memory per rank"), at most 0.056 per
+/// iteration. Other shapes (an ellipse's operator has a spread spectrum: 25–32 iterations for
+/// a 10:1 ellipse) are counted at the full restart length.
+const CIRCLE_CONTRACTION: f64 = 0.056;
+
 /// Loosest relative tolerance of an inner Poisson solve
 /// (`ElectricSolver::inner_tolerance`).
 const LOOSEST_POISSON_RTOL: f64 = 1e-3;
 
-/// Fields a multigrid-preconditioned Poisson FGMRES of `k` iterations holds at once:
-/// the residual, `k + 1` Arnoldi and `k` preconditioned vectors, the product's output, the
-/// copy `Multigrid::apply` makes, and a V-cycle's residual and coarse-grid fields
-/// (1 + 4/3 of a fine field over the levels, rounded up).
+/// Fields a multigrid-preconditioned Poisson FGMRES of `k` iterations holds at once,
+/// beyond the solution it writes (`krylov::fgmres_core`, which grows its basis one vector
+/// an iteration): in its last iteration the residual, `k` Arnoldi and `k − 1`
+/// preconditioned vectors, the `k`-th preconditioned vector, and either a V-cycle's
+/// scratch (`Multigrid::cycle`: each level's residual and the next level's right-hand side
+/// and correction, (1 + 1/2)(1 + 1/4 + …) = 2 fine fields) or the product's output and the
+/// copy `Multigrid::apply` makes (2). After the loop the `k + 1` Arnoldi vectors and `k`
+/// preconditioned ones are added into the solution: one field fewer.
 fn poisson_fields(k: f64) -> f64 {
-    1.0 + (k + 1.0) + k + 1.0 + 1.0 + 2.0
+    1.0 + k + (k - 1.0) + 1.0 + 2.0
 }
 
 /// Iterations of a Poisson solve to the relative residual `rtol`.
@@ -202,8 +215,11 @@ fn fields(n: f64, of: f64, what: &str) -> Term {
 
 /// Terms of the electric solver (`physics::electrostatics`).
 struct Electric {
-    /// The electrode solution and the warm-start potential, kept between solves.
-    kept: Vec<Term>,
+    /// The electrode solution, kept from the set-up on.
+    boundary: Term,
+    /// The previous solve's potential, kept from the first solve on to warm-start the next
+    /// (its `u`, moved into the next solve's initial guess: not a copy).
+    warm: Term,
     /// One solution (φ, E_x, E_y, |E| and the marker records), kept for the outputs.
     solution: Vec<Term>,
     /// What a solve allocates at its peak.
@@ -231,16 +247,25 @@ impl Electric {
         let rtol = scene.solver.electric_tolerance * 1e-2;
         let tight = poisson_iterations(rtol);
         let loose = poisson_iterations(LOOSEST_POISSON_RTOL.max(rtol));
-        let restart = scene
+        let mut restart = scene
             .solver
             .electric_restart
             .min(scene.solver.max_iterations) as f64;
-        // During the interface GMRES: its preconditioned vectors (a potential each), the
-        // correction right-hand side and the potential being solved for, and the Poisson
-        // FGMRES inside; the largest of the first iteration (tightest Poisson solve, no
-        // basis yet) and the last (full basis, loosest Poisson solve).
+        // The basis grows one potential an iteration (`fgmres_core`): at most the
+        // iterations a solve of circles needs.
+        if scene.info.iter().all(|p| p.kind == ShapeKind::Circle) {
+            let rtol = scene.solver.electric_tolerance;
+            let needed = (rtol.ln() / CIRCLE_CONTRACTION.ln()).ceil().max(1.0);
+            restart = restart.min(needed);
+        }
+        // During the interface GMRES (`solve_potential`, `fgmres_inexact`): the preconditioned
+        // vectors already made (a potential each; the Arnoldi vectors hold jumps only), and
+        // in the preconditioner the correction right-hand side, the potential being solved
+        // for and the Poisson FGMRES; the largest of the first iteration (tightest Poisson
+        // solve, no basis yet) and the last of a full cycle (`restart − 1` potentials before
+        // it, loosest Poisson solve).
         let first = 2.0 + poisson_fields(tight);
-        let last = restart + 2.0 + poisson_fields(loose);
+        let last = (restart - 1.0) + 2.0 + poisson_fields(loose);
         let solve = if first >= last {
             vec![fields(
                 first,
@@ -254,8 +279,9 @@ impl Electric {
                 last,
                 z.e,
                 &format!(
-                    "electric solve: interface GMRES basis of {restart}, a {loose}-iteration \
-                     Poisson FGMRES"
+                    "electric solve: interface GMRES basis of {restart} ({} potentials in its \
+                     last iteration), a {loose}-iteration Poisson FGMRES",
+                    restart - 1.0
                 ),
             )]
         };
@@ -276,11 +302,8 @@ impl Electric {
             (2.0 * restart + 3.0) * owned * F64 + (restart + 1.0) * restart * F64,
         ));
         Self {
-            kept: vec![fields(
-                2.0,
-                z.e,
-                "electric: electrode solution and warm-start potential",
-            )],
+            boundary: fields(1.0, z.e, "electric: electrode solution"),
+            warm: fields(1.0, z.e, "electric: warm-start potential"),
             solution: vec![
                 fields(4.0, z.e, "electric solution: φ, E_x, E_y, |E|"),
                 term(
@@ -443,6 +466,9 @@ pub fn estimate(scene: &Scene, command: Command, ranks: usize) -> Estimate {
     let el = Electric::new(scene, &z);
     let with = |parts: &[&[Term]]| -> Vec<Term> { parts.concat() };
     let coarse = [el.coarse()];
+    // Before the first solve only the electrode solution is kept; from it on, the warm start.
+    let cold = [el.boundary.clone()];
+    let kept = [el.boundary.clone(), el.warm.clone()];
     let mut operator = el.coarse();
     operator.what = "multigrid: the coarsest level's dense operator, factorised".into();
     let mut phases = vec![
@@ -458,11 +484,11 @@ pub fn estimate(scene: &Scene, command: Command, ranks: usize) -> Estimate {
     if command == Command::Forces {
         phases.push(Phase {
             name: "electric solve",
-            terms: with(&[&coarse, &el.kept, &el.solve]),
+            terms: with(&[&coarse, &cold, &el.solve]),
         });
         phases.push(Phase {
             name: "outputs",
-            terms: with(&[&coarse, &el.kept, &el.solution, &output_terms(scene, &z)]),
+            terms: with(&[&coarse, &kept, &el.solution, &output_terms(scene, &z)]),
         });
         return Estimate {
             command,
@@ -479,18 +505,11 @@ pub fn estimate(scene: &Scene, command: Command, ranks: usize) -> Estimate {
     // The first evaluation: the Stokes factorisations exist before the first electric solve.
     phases.push(Phase {
         name: "first electric solve",
-        terms: with(&[&coarse, &factors, &el.kept, &el.solve]),
+        terms: with(&[&coarse, &factors, &cold, &el.solve]),
     });
     phases.push(Phase {
         name: "first rigid-body solve",
-        terms: with(&[
-            &coarse,
-            &factors,
-            &el.kept,
-            &el.solution,
-            &hy.kept,
-            &hy.solve,
-        ]),
+        terms: with(&[&coarse, &factors, &kept, &el.solution, &hy.kept, &hy.solve]),
     });
     if command == Command::Run {
         let solution = [hy.solution.clone()];
@@ -499,7 +518,7 @@ pub fn estimate(scene: &Scene, command: Command, ranks: usize) -> Estimate {
         let between = with(&[
             &coarse,
             &factors,
-            &el.kept,
+            &kept,
             &el.solution,
             &hy.kept,
             &solution,

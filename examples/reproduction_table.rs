@@ -85,10 +85,15 @@ fn measure(own: &Scene, scene: &Scene, history: &[Output]) -> Vec<String> {
         .map(|p| p.conductivity > sf)
         .collect();
     let similar = sides.iter().all(|&s| s == sides[0]);
+    // Perpendicular is the outcome of a dissimilar pair; a dissimilar set of more than two
+    // forms a block whose similar bonds are parallel, so its director need not turn
+    // (docs/reproduction/longer/README.md, 9f).
     let (target, expect) = if similar {
         (0.0, "parallel")
-    } else {
+    } else if n == 2 {
         (90.0, "perpendicular")
+    } else {
+        (90.0, "perpendicular (each dissimilar pair, not the set's director)")
     };
     let series = if n == 2 {
         pair_series(history)
@@ -235,8 +240,10 @@ fn render(rows: &[Row], runs: &Path, pictures: &Path, command: Option<&str>, doc
          bond once), with its order S (1: all bonds parallel). Both are unwrapped in time; the \
          sense is that of end − start (clockwise: θ decreases). Expected: the paper's outcome, \
          parallel for electrically similar particles (all more, or all less, conductive than the \
-         fluid), perpendicular otherwise; \"within 5°\" is the first output time from which the \
-         measure stays within 5° of it to the end of the run."
+         fluid), perpendicular otherwise, for a set of more than two dissimilar particles each \
+         dissimilar pair (the set forms a block whose similar bonds are parallel, so its director \
+         need not turn: docs/reproduction/longer/README.md); \"within 5°\" is the first output \
+         time from which the measure stays within 5° of it to the end of the run."
     );
     if rows
         .iter()

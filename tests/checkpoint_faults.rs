@@ -14,7 +14,7 @@
 //! - The checksums do not depend on the rank count: a 2-rank run's checkpoints hold the
 //!   1-rank run's arrays and sums byte for byte, and verify when read by slab on 3 ranks.
 //!
-//! `PROPTEST_CASES` overrides the number of random damages (24 by default, about 30 s).
+//! `PROPTEST_CASES` overrides the number of random damages (24 by default, about 7 s).
 
 use depsim::io::checkpoint::{self, verify_bytes};
 use proptest::prelude::*;

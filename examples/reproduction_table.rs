@@ -93,7 +93,10 @@ fn measure(own: &Scene, scene: &Scene, history: &[Output]) -> Vec<String> {
     } else if n == 2 {
         (90.0, "perpendicular")
     } else {
-        (90.0, "perpendicular (each dissimilar pair, not the set's director)")
+        (
+            90.0,
+            "perpendicular (each dissimilar pair, not the set's director)",
+        )
     };
     let series = if n == 2 {
         pair_series(history)

@@ -5,6 +5,7 @@
 //! ranks at different times): the ranks agree to stop at the same step. A signal that arrives
 //! while the outputs of a time are written stops the run at that time, without another step.
 
+use depsim::app::log::seconds;
 use testing::Bounded;
 
 use std::path::{Path, PathBuf};
@@ -166,7 +167,7 @@ fn sigterm_during_a_snapshot_write_stops_at_that_output() {
             assert_eq!(code, Some(4), "{ranks} rank(s): {err}");
             let t = k as f64 * 0.05;
             assert!(
-                err.contains(&format!("stopped by a signal at t = {t} s")),
+                err.contains(&format!("stopped by a signal at t = {} s", seconds(t))),
                 "{ranks} rank(s), snapshot {k} (t = {t} s): {err}"
             );
             let rows = traj(&dir);

@@ -260,6 +260,13 @@ impl Progress {
     }
 }
 
+/// A simulated time for messages that name a step: 12 significant digits, in the shortest
+/// form (`0.35`, not the sum's `0.35000000000000003`).
+pub fn seconds(t: f64) -> String {
+    let rounded: f64 = format!("{t:.11e}").parse().unwrap_or(t);
+    format!("{rounded}")
+}
+
 /// A simulated time for progress messages: 4 significant digits.
 fn short(t: f64) -> String {
     let s = format!("{t:.4}");
@@ -290,6 +297,17 @@ impl Display for Minutes {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn step_times_print_without_the_sum_s_rounding_digits() {
+        assert_eq!(format!("{}", 7.0 * 0.05), "0.35000000000000003");
+        assert_eq!(seconds(7.0 * 0.05), "0.35");
+        assert_eq!(seconds(0.1 + 0.2), "0.3");
+        assert_eq!(seconds(12.5), "12.5");
+        assert_eq!(seconds(0.0), "0");
+        // 12 significant digits are kept: a step of 1 ns at 10 s still shows.
+        assert_eq!(seconds(10.000000001), "10.000000001");
+    }
 
     #[test]
     fn bar_is_hidden_off_terminal_and_off_root() {

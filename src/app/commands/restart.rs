@@ -114,7 +114,8 @@ pub fn select(
                 format!(
                     "the run is already complete: its newest intact checkpoint is at t = {} s, \
                      the scene ends at {} s; extend [time] end to go on",
-                    ck.header.time, scene.time.end
+                    crate::app::log::seconds(ck.header.time),
+                    scene.time.end
                 ),
             ));
         }

@@ -222,8 +222,9 @@ pub fn simulate(
     ));
     if let Some(t) = summary.stopped_at {
         log.info(format_args!(
-            "stopped by a signal at t = {t} s after writing a checkpoint there; continue with \
+            "stopped by a signal at t = {} s after writing a checkpoint there; continue with \
              `depsim run --restart {}`",
+            crate::app::log::seconds(t),
             dir.display()
         ));
     }

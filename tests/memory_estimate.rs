@@ -39,33 +39,43 @@ fn estimated_peak_memory_is_within_a_quarter_of_the_measured() {
     // base from 512² on. The estimate counts the interface GMRES basis full (the default
     // restart of 12); a cold `forces` solve of this scene converges in 4 iterations, so the
     // `forces` rows are the high ones (docs/robustness.md, "Memory per rank").
+    // `ac`: the same scene at 200 kHz (two potentials per interface GMRES vector).
     let cases = [
-        (512, Command::Forces, 1),
-        (512, Command::Velocities, 1),
-        (512, Command::Run, 1),
-        (512, Command::Forces, 2),
-        (512, Command::Velocities, 2),
-        (1024, Command::Velocities, 1),
-        (1024, Command::Forces, 1),
+        (512, Command::Forces, 1, false),
+        (512, Command::Velocities, 1, false),
+        (512, Command::Run, 1, false),
+        (512, Command::Forces, 2, false),
+        (512, Command::Velocities, 2, false),
+        (1024, Command::Velocities, 1, false),
+        (1024, Command::Forces, 1, false),
+        (1024, Command::Forces, 1, true),
     ];
     let mut report = Vec::new();
     let mut worst = 0.0f64;
-    for (n, command, ranks) in cases {
+    for (n, command, ranks, ac) in cases {
         let cells = format!("[{n}, {n}]");
-        let text = testing::two_circles(&[
+        let mut text = testing::two_circles(&[
             ("domain.cells", &cells),
             ("time.end", "0.05"),
             ("output.checkpoint_every", "0.05"),
         ]);
+        if ac {
+            text = testing::with_keys(&text, &[("electric.frequency", "2e5")]).replace(
+                "conductivity = 1e-5\n",
+                "conductivity = 1e-5\nrelative_permittivity = 2.5\n",
+            );
+        }
         let scene = Scene::from_toml(&text, "memory test", &Limits::ranks(ranks)).unwrap();
-        let dir = testing::scratch(&format!("memory-{n}-{}-{ranks}", command.name()), &text);
+        let name = format!("memory-{n}-{}-{ranks}-{ac}", command.name());
+        let dir = testing::scratch(&name, &text);
         let estimated = estimate(&scene, command, ranks).peak();
         let measured = peak_rss(ranks, &dir, &[command.name(), "scene.toml"]);
         let error = estimated / measured - 1.0;
         worst = worst.max(error.abs());
         report.push(format!(
-            "{n}² {} on {ranks}: estimated {}, measured {}, {:+.1}%",
+            "{n}² {}{} on {ranks}: estimated {}, measured {}, {:+.1}%",
             command.name(),
+            if ac { " (AC)" } else { "" },
             Bytes(estimated),
             Bytes(measured),
             100.0 * error

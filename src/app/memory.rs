@@ -56,11 +56,12 @@ const POISSON_CONTRACTION: f64 = 0.052;
 
 /// Contraction of one interface GMRES iteration when every particle is a circle: a
 /// circle's adjoint double-layer operator maps onto constants, so the iterations resolve the
-/// particles' interaction only. Cold solves of the two-circle test scene take 4 iterations to
-/// 1e-5, 5 to 1e-7 and 9 to 1e-12 (docs/robustness.md, "Memory per rank"), at most 0.056 per
-/// iteration. Other shapes (an ellipse's operator has a spread spectrum: 25–32 iterations for
+/// particles' interaction only, and more of them the more particles interact. Cold solves to
+/// 1e-5 take 4 iterations for the two-circle test scene, 7 for case 9d (four circles) and 8
+/// for inputs/examples/chains_256.toml: 0.24 per iteration covers them all
+/// (docs/robustness.md, "Memory per rank"). Other shapes (an ellipse's operator has a spread spectrum: 25–32 iterations for
 /// a 10:1 ellipse) are counted at the full restart length.
-const CIRCLE_CONTRACTION: f64 = 0.056;
+const CIRCLE_CONTRACTION: f64 = 0.24;
 
 /// Loosest relative tolerance of an inner Poisson solve
 /// (`ElectricSolver::inner_tolerance`).
@@ -264,8 +265,11 @@ impl Electric {
         // for and the Poisson FGMRES; the largest of the first iteration (tightest Poisson
         // solve, no basis yet) and the last of a full cycle (`restart − 1` potentials before
         // it, loosest Poisson solve).
-        let first = 2.0 + poisson_fields(tight);
-        let last = (restart - 1.0) + 2.0 + poisson_fields(loose);
+        // In AC each vector carries two potentials (Re, Im), made one after the other: the
+        // second part's Poisson solve runs beside the first part's finished potential.
+        let parts = if scene.electric.is_ac() { 2.0 } else { 1.0 };
+        let first = (parts - 1.0) + 2.0 + poisson_fields(tight);
+        let last = parts * (restart - 1.0) + (parts - 1.0) + 2.0 + poisson_fields(loose);
         let solve = if first >= last {
             vec![fields(
                 first,
@@ -281,7 +285,7 @@ impl Electric {
                 &format!(
                     "electric solve: interface GMRES basis of {restart} ({} potentials in its \
                      last iteration), a {loose}-iteration Poisson FGMRES",
-                    restart - 1.0
+                    parts * (restart - 1.0)
                 ),
             )]
         };
@@ -299,13 +303,21 @@ impl Electric {
         // Interface GMRES: Arnoldi vectors of this slab's jumps and the Hessenberg.
         solve.push(term(
             "interface GMRES: jump vectors and Hessenberg matrix",
-            (2.0 * restart + 3.0) * owned * F64 + (restart + 1.0) * restart * F64,
+            parts * (2.0 * restart + 3.0) * owned * F64 + (restart + 1.0) * restart * F64,
         ));
         Self {
             boundary: fields(1.0, z.e, "electric: electrode solution"),
-            warm: fields(1.0, z.e, "electric: warm-start potential"),
+            warm: fields(parts, z.e, "electric: warm-start potential"),
             solution: vec![
-                fields(4.0, z.e, "electric solution: φ, E_x, E_y, |E|"),
+                fields(
+                    4.0 + 3.0 * (parts - 1.0),
+                    z.e,
+                    if parts > 1.0 {
+                        "electric solution: φ, E_x, E_y, |E| and Im φ, Im E_x, Im E_y"
+                    } else {
+                        "electric solution: φ, E_x, E_y, |E|"
+                    },
+                ),
                 term(
                     "electric solution: this slab's marker records",
                     owned * std::mem::size_of::<MarkerRecord>() as f64,

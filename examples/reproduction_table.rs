@@ -273,6 +273,12 @@ fn render(rows: &[Row], runs: &Path, pictures: &Path, command: Option<&str>, doc
             }
         }
     }
+    let _ = writeln!(
+        s,
+        "\nBeyond the paper: the unsettled cases run longer (docs/reproduction/longer/README.md), \
+         and a pair in AC fields that turns perpendicular at 10 kHz and parallel at 1 MHz \
+         (docs/reproduction/ac/README.md), both hand-run."
+    );
     let with_pictures: Vec<&Row> = rows.iter().filter(|r| !r.pictures.is_empty()).collect();
     if !with_pictures.is_empty() {
         let _ = writeln!(s, "\n## Pictures\n");

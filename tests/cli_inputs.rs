@@ -147,13 +147,25 @@ fn check_prints_an_estimate_that_follows_the_restart_not_the_iteration_cap() {
         "capped",
     );
     assert_eq!(base, capped, "the cap sized the basis again");
-    // Each electric basis vector is a grid field: 200 of them at 512² hold 200 x 2 MiB.
+    // Each electric basis vector is a grid field: 200 of them at 512² hold 200 x 2 MiB. (An
+    // ellipse, since a scene of circles is counted at the iterations it needs, not the
+    // restart length.)
+    let ellipse = |keys: &[(&str, &str)]| {
+        testing::two_circles(keys)
+            .replacen("radius = 7.0", "semi_axes = [7.0, 5.0]", 1)
+            .replacen(
+                "shape = \"circle\"\nsemi_axes",
+                "shape = \"ellipse\"\nsemi_axes",
+                1,
+            )
+    };
     let cells = [("domain.cells", "[512, 512]")];
-    let small = run_estimate(&testing::two_circles(&cells), "small");
+    let small = run_estimate(&ellipse(&cells), "small");
     let long = run_estimate(
-        &testing::two_circles(&[cells[0], ("solver.electric_restart", "212")]),
+        &ellipse(&[cells[0], ("solver.electric_restart", "212")]),
         "long",
     );
+    assert!(ellipse(&cells).contains("\"ellipse\""));
     let field = (512.0 + 10.0) * (512.0 + 10.0) * 8.0 / 1048576.0;
     let grew = (long - small) / field;
     assert!(

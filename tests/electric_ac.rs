@@ -6,7 +6,8 @@ mod electric_common;
 
 use decomposition::{Comm, Environment};
 use depsim::grid::{Grid, SlabGrid};
-use depsim::physics::ac::{clausius_mossotti, crossover, Material};
+use depsim::physics::ac::reference::{BEAD, FLUID as WATER};
+use depsim::physics::ac::{clausius_mossotti, crossover};
 use depsim::physics::electrostatics::{
     solve_forces, ElectricOptions, ElectricSolver, PotentialSolution,
 };
@@ -15,16 +16,6 @@ use electric_common::{circle, electrodes, fluid};
 use num_complex::Complex64;
 
 const W: f64 = 150e-6;
-
-/// The fluid and the polystyrene-like bead of the lone-cylinder checks (crossover 224 kHz).
-const WATER: Material = Material {
-    conductivity: 1e-4,
-    relative_permittivity: 80.0,
-};
-const BEAD: Material = Material {
-    conductivity: 1e-3,
-    relative_permittivity: 2.5,
-};
 
 /// Tight solves, so that the limits compare the discretisations, not the iterations.
 fn tight() -> ElectricOptions {

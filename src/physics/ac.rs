@@ -52,6 +52,29 @@ impl Material {
     }
 }
 
+/// The materials of the AC verification (the tests, docs/electric.md §9).
+pub mod reference {
+    use super::Material;
+
+    /// The fluid: 1e-4 S/m, ε_r 80.
+    pub const FLUID: Material = Material {
+        conductivity: 1e-4,
+        relative_permittivity: 80.0,
+    };
+    /// A polystyrene-like bead (effective σ 1e-3 S/m, ε_r 2.5): positive DEP in [`FLUID`]
+    /// below its crossover near 224 kHz, negative above.
+    pub const BEAD: Material = Material {
+        conductivity: 1e-3,
+        relative_permittivity: 2.5,
+    };
+    /// A particle less conductive and less polarisable than [`FLUID`] (1e-5 S/m, ε_r 2.5):
+    /// negative DEP at every frequency.
+    pub const LESS_CONDUCTIVE: Material = Material {
+        conductivity: 1e-5,
+        relative_permittivity: 2.5,
+    };
+}
+
 /// The crossover frequency (Hz) of `Re K_L` for a particle in a fluid, or `None` when
 /// `Re K_L` keeps one sign at every frequency.
 pub fn crossover(particle: Material, fluid: Material, l: f64) -> Option<f64> {
@@ -64,16 +87,8 @@ pub fn crossover(particle: Material, fluid: Material, l: f64) -> Option<f64> {
 
 #[cfg(test)]
 mod tests {
+    use super::reference::{BEAD, FLUID};
     use super::*;
-
-    const FLUID: Material = Material {
-        conductivity: 1e-4,
-        relative_permittivity: 80.0,
-    };
-    const BEAD: Material = Material {
-        conductivity: 1e-3,
-        relative_permittivity: 2.5,
-    };
 
     #[test]
     fn circle_crossover_is_the_closed_form_and_zeroes_re_k() {

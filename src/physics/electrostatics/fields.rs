@@ -11,7 +11,8 @@ use std::collections::HashMap;
 
 /// `(E_x, E_y, |E|)` of the potential `u` with jumps `(qs, dq)` (as in
 /// [`super::PotentialSolution`]), halo filled. `electric` gives the electrode values on the
-/// Dirichlet faces; `None` sets them to zero (the imaginary part of an AC amplitude).
+/// Dirichlet faces; `None` marks the imaginary part of an AC amplitude, whose face values are
+/// zero (or `exact_boundary_im`'s).
 pub fn electric_field(
     comm: &Comm,
     solver: &ElectricSolver,
@@ -23,7 +24,11 @@ pub fn electric_field(
 ) -> (Field, Field, Field) {
     let g = &solver.slab.grid;
     let h = g.h;
-    let face = |x: [f64; 2]| electric.map_or(0.0, |e| solver.boundary_value(e, x));
+    let face = |x: [f64; 2]| match (electric, &solver.opts.exact_boundary_im) {
+        (Some(e), _) => solver.boundary_value(e, x),
+        (None, Some(f)) => f(x),
+        (None, None) => 0.0,
+    };
     let mut fix: HashMap<(isize, isize, isize, isize), f64> = HashMap::new();
     // Which owned cells have a fix in which direction: the few cells next to an interface
     // consult the map, the rest of the grid never hashes.

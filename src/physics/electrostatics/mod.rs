@@ -72,6 +72,10 @@ pub struct ElectricOptions {
     /// Verification only: impose `φ = f(x)` on all four sides instead of electrodes and
     /// insulating walls.
     pub exact_boundary: Option<BoundaryFunction>,
+    /// Verification only, with `exact_boundary` in AC: `Im φ̂ = f(x)` on all four sides
+    /// (otherwise zero, the electrode amplitudes being real), so that an exact complex
+    /// solution can be imposed on the box.
+    pub exact_boundary_im: Option<BoundaryFunction>,
 }
 
 impl std::fmt::Debug for ElectricOptions {
@@ -85,6 +89,7 @@ impl std::fmt::Debug for ElectricOptions {
             .field("contour", &self.contour)
             .field("inexact", &self.inexact)
             .field("exact_boundary", &self.exact_boundary.is_some())
+            .field("exact_boundary_im", &self.exact_boundary_im.is_some())
             .finish()
     }
 }
@@ -100,6 +105,7 @@ impl Default for ElectricOptions {
             contour: true,
             inexact: true,
             exact_boundary: None,
+            exact_boundary_im: None,
         }
     }
 }

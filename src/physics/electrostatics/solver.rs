@@ -134,6 +134,8 @@ pub struct ElectricSolver {
     pub opts: ElectricOptions,
     /// Potential of the electrodes (or exact boundary data) alone.
     boundary_solution: Field,
+    /// That of `exact_boundary_im` (verification only; otherwise `Im φ̂` has no boundary data).
+    boundary_solution_im: Option<Field>,
     /// Warm-start state of the last solve.
     warm: Option<Warm>,
     pub boundary_poisson_iterations: usize,
@@ -163,6 +165,11 @@ impl ElectricSolver {
                 "frequency must be non-negative and finite, got {f} Hz"
             )));
         }
+        if opts.exact_boundary_im.is_some() && !(opts.exact_boundary.is_some() && f > 0.0) {
+            return Err(ElectricError::Input(
+                "exact_boundary_im needs exact_boundary and an AC field".into(),
+            ));
+        }
         let layout = slab.layout(Stagger::Cell, GHOST, false)?;
         let y_bc = if opts.exact_boundary.is_some() {
             YBoundary::Dirichlet
@@ -170,16 +177,29 @@ impl ElectricSolver {
             YBoundary::Neumann
         };
         let mg = Multigrid::new(layout.clone(), slab.grid.h, y_bc)?;
-        let b = boundary_rhs(slab, &layout, electric, &opts);
-        let mut ub = Field::zeros(layout.clone());
-        let rep = mg.solve(comm, &b, &mut ub, &opts.poisson_params());
-        // `!= 0`, not `> 0`: a NaN norm (non-finite data) is a failure too.
-        if !rep.converged && rep.rhs_norm != 0.0 {
-            return Err(ElectricError::PoissonNotConverged {
-                rtol: opts.poisson_rtol,
-            });
-        }
-        ub.fill_halo(comm);
+        let yd = opts.exact_boundary.is_some();
+        let harmonic = |value: &dyn Fn([f64; 2]) -> f64| {
+            let b = boundary_rhs(slab, &layout, yd, value);
+            let mut ub = Field::zeros(layout.clone());
+            let rep = mg.solve(comm, &b, &mut ub, &opts.poisson_params());
+            // `!= 0`, not `> 0`: a NaN norm (non-finite data) is a failure too.
+            if !rep.converged && rep.rhs_norm != 0.0 {
+                return Err(ElectricError::PoissonNotConverged {
+                    rtol: opts.poisson_rtol,
+                });
+            }
+            ub.fill_halo(comm);
+            Ok((ub, rep.iterations))
+        };
+        let (ub, mut boundary_its) = harmonic(&|x| boundary_value(slab, electric, &opts, x))?;
+        let boundary_solution_im = match &opts.exact_boundary_im {
+            Some(g) => {
+                let (u, its) = harmonic(&|x| g(x))?;
+                boundary_its += its;
+                Some(u)
+            }
+            None => None,
+        };
         Ok(Self {
             slab: slab.clone(),
             layout,
@@ -193,8 +213,9 @@ impl ElectricSolver {
             ),
             opts,
             boundary_solution: ub,
+            boundary_solution_im,
             warm: None,
-            boundary_poisson_iterations: rep.iterations,
+            boundary_poisson_iterations: boundary_its,
             traffic: Cell::new(InterfaceTraffic::default()),
         })
     }
@@ -479,10 +500,12 @@ impl ElectricSolver {
         self.traffic.set(InterfaceTraffic::default());
         let mut poisson_its = 0;
         let mut failed = false;
-        // Right-hand side −R(0, φ_b); the electrodes' potential is real.
+        // Right-hand side −R(0, φ_b); the electrodes' potential is real (its imaginary part
+        // is zero unless `exact_boundary_im` gives one).
         let zero = vec![0.0; parts * n];
         let zero_field = Field::zeros(self.layout.clone());
-        let boundary: Vec<&Field> = [&self.boundary_solution, &zero_field][..parts].to_vec();
+        let boundary_im = self.boundary_solution_im.as_ref().unwrap_or(&zero_field);
+        let boundary: Vec<&Field> = [&self.boundary_solution, boundary_im][..parts].to_vec();
         let rb = self.interface_residual(comm, &geo, particles, &zero, &boundary);
         let rhs = Augmented {
             q: rb.iter().map(|v| -v).collect(),
@@ -571,6 +594,11 @@ impl ElectricSolver {
         let (q_near, dq_near) = self.counted(comm, || geo.jumps.expand(comm, &geo.controls, &q));
         let imaginary = (parts == 2).then(|| {
             let mut potential = uq[1].clone();
+            if let Some(ub) = &self.boundary_solution_im {
+                for (a, b) in potential.raw_mut().iter_mut().zip(ub.raw()) {
+                    *a += b;
+                }
+            }
             potential.fill_halo(comm);
             let q = x.q[n..].to_vec();
             let (q_near, dq_near) =
@@ -639,34 +667,34 @@ fn boundary_value(slab: &SlabGrid, e: &ElectricParams, o: &ElectricOptions, x: [
     }
 }
 
-/// `b`: Dirichlet faces move `−2 g / h²` to the right-hand side of their boundary cells.
+/// `b`: Dirichlet faces move `−2 g / h²` to the right-hand side of their boundary cells, `g`
+/// the `value` at the face centre (on the y faces too when `yd`).
 fn boundary_rhs(
     slab: &SlabGrid,
     layout: &Arc<Layout>,
-    e: &ElectricParams,
-    o: &ElectricOptions,
+    yd: bool,
+    value: &dyn Fn([f64; 2]) -> f64,
 ) -> Field {
     let g = &slab.grid;
     let h = g.h;
     let c = -2.0 / (h * h);
     let mut b = Field::zeros(layout.clone());
-    let yd = o.exact_boundary.is_some();
     for i in layout.owned_x() {
         let x = (i as f64 + 0.5) * h;
         for j in 0..g.ny {
             let y = (j as f64 + 0.5) * h;
             let mut v = 0.0;
             if i == 0 {
-                v += boundary_value(slab, e, o, [0.0, y]);
+                v += value([0.0, y]);
             }
             if i + 1 == g.nx {
-                v += boundary_value(slab, e, o, [g.width, y]);
+                v += value([g.width, y]);
             }
             if yd && j == 0 {
-                v += boundary_value(slab, e, o, [x, 0.0]);
+                v += value([x, 0.0]);
             }
             if yd && j + 1 == g.ny {
-                v += boundary_value(slab, e, o, [x, g.height]);
+                v += value([x, g.height]);
             }
             b[(i as isize, j as isize)] = c * v;
         }

@@ -101,6 +101,12 @@ fn sweep_follows_the_analytic_factors_on_1_and_2_ranks() {
         let bytes = std::fs::read(dir.join("out").join(png)).unwrap();
         assert_eq!(&bytes[1..4], b"PNG", "{png}");
     }
+    // Below every crossover the lists are empty and Re K keeps its sign.
+    let low = spectrum(1, &dir, "1e3:1e4:2");
+    for q in low["particles"].as_array().unwrap() {
+        assert_eq!(numbers(&q["crossover_hz"]), Vec::<f64>::new());
+        assert_eq!(numbers(&q["dipole_crossover_hz"]), Vec::<f64>::new());
+    }
     let mut two = spectrum(2, &dir, "1e5:4e5:13");
     let mut one = one;
     one["wall_time_seconds"] = 0.into();

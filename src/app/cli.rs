@@ -527,12 +527,20 @@ pub fn spectrum(
     json: bool,
 ) -> Result<(), Failure> {
     use crate::app::commands::spectrum;
-    let report = spectrum::spectrum(scene, env.comm(), sweep).map_err(Failure::Failed)?;
-    if scene.output.png && env.comm().is_root() {
-        let dir = &scene.output.directory;
-        std::fs::create_dir_all(dir)
-            .map_err(|e| Failure::Failed(format!("{}: {e}", dir.display()).into()))?;
-        spectrum::draw(&report, dir).map_err(Failure::Failed)?;
+    let comm = env.comm();
+    let report = spectrum::spectrum(scene, comm, sweep).map_err(Failure::Failed)?;
+    if scene.output.png {
+        // Rank 0 draws; every rank fails with it.
+        let drawn = if comm.is_root() {
+            let dir = &scene.output.directory;
+            std::fs::create_dir_all(dir)
+                .map_err(|e| format!("{}: {e}", dir.display()))
+                .and_then(|()| spectrum::draw(&report, dir).map_err(|e| e.to_string()))
+        } else {
+            Ok(())
+        };
+        comm.agree_reason(drawn)
+            .map_err(|e| Failure::Failed(e.into()))?;
     }
     print_report(env, &report, json)
 }

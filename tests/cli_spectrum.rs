@@ -146,6 +146,19 @@ fn bad_sweeps_and_dc_scenes_are_refused() {
             "{err}"
         );
     }
+    // No field, no dipole factor.
+    let flat = SCENE.replace(
+        "[fluid]",
+        "[electric]\nleft_potential = 0.5\nright_potential = 0.5\n\n[fluid]",
+    );
+    std::fs::write(dir.join("flat.toml"), flat).unwrap();
+    let (code, err) = testing::depsim_stderr(
+        1,
+        &dir,
+        &["spectrum", "flat.toml", "--frequencies", "1e5:1e6:3"],
+    );
+    assert_eq!(code, Some(2), "{err}");
+    assert!(err.contains("electric.right_potential"), "{err}");
     assert!(!dir.join("out").exists(), "an invalid sweep wrote output");
     std::fs::remove_dir_all(dir).unwrap();
 }

@@ -87,7 +87,7 @@ fn low_frequency_limit(comm: &Comm) {
 }
 
 /// ω → ∞: half the DC loads with the conductivities replaced by the permittivities. The
-/// conductivities' share of the admittivities is σ/(ωε) ≤ 4e-8 at 1 GHz here, below 1e-6 as
+/// conductivities' share of the admittivities is σ/(ωε) ≤ 7.2e-7 at 1 GHz here, below 1e-6 as
 /// required of the limit.
 fn high_frequency_limit(comm: &Comm) {
     let f = 1e9;

@@ -303,7 +303,10 @@ fn dispatch(command: &Command, env: &Environment, log: &Log) -> Result<(), Failu
         } => {
             let scene = load_scene(Some(scene), env, &limits)?;
             spectrum_inputs(&scene)?;
-            memory_gate(&scene, Costed::Forces, env, *max_memory)?;
+            // Every solve of the sweep is AC, whatever the scene's own frequency.
+            let mut ac = scene.clone();
+            ac.electric = ac.electric.at_frequency(frequencies.start);
+            memory_gate(&ac, Costed::Forces, env, *max_memory)?;
             spectrum(&scene, env, frequencies, *json)
         }
         Command::Bench {
@@ -493,9 +496,10 @@ pub fn velocities(scene: &Scene, env: &Environment, json: bool) -> Result<(), Fa
     print_report(env, &report, json)
 }
 
-/// A sweep needs every particle's permittivity, which a DC scene may leave out.
+/// A sweep needs every particle's permittivity, which a DC scene may leave out, and a field
+/// (the dipole factors are relative to it).
 fn spectrum_inputs(scene: &Scene) -> Result<(), Failure> {
-    let errors: Vec<SceneError> = scene
+    let mut errors: Vec<SceneError> = scene
         .particles
         .iter()
         .enumerate()
@@ -508,6 +512,13 @@ fn spectrum_inputs(scene: &Scene) -> Result<(), Failure> {
             )
         })
         .collect();
+    if scene.electric.left_potential == scene.electric.right_potential {
+        errors.push(SceneError::new(
+            "electric.right_potential",
+            None,
+            "equals electric.left_potential: a frequency sweep needs a field between the electrodes",
+        ));
+    }
     if errors.is_empty() {
         Ok(())
     } else {

@@ -168,7 +168,7 @@ pub fn spectrum(scene: &Scene, comm: &Comm, sweep: &Sweep) -> Result<SpectrumRep
     let mut torque = vec![vec![]; n];
     let mut iterations = vec![];
     for &f in &freqs {
-        solver.set_frequency(&fluid, f)?;
+        solver.set_frequency(f)?;
         let sol = solver.solve(comm, &fluid, &electric.at_frequency(f), &scene.particles)?;
         for (k, pf) in sol.forces.iter().enumerate() {
             force[k].push(pf.dep_force());
@@ -186,7 +186,7 @@ pub fn spectrum(scene: &Scene, comm: &Comm, sweep: &Sweep) -> Result<SpectrumRep
         let lone = std::slice::from_ref(p);
         let mut computed = Vec::with_capacity(freqs.len());
         for &f in &freqs {
-            solver.set_frequency(&fluid, f)?;
+            solver.set_frequency(f)?;
             let sol = solver.solve_potential(comm, lone)?;
             let [re, im] = jump_moment(comm, &sol, 0, p.body.pose.center);
             // p = −∮ q (x − c) ds = 2π a b K E₀ along the field.

@@ -128,6 +128,8 @@ pub struct ElectricSolver {
     pub layout: Arc<Layout>,
     mg: Multigrid,
     pub fluid_conductivity: f64,
+    /// The fluid's relative permittivity ε_r (for its admittivity in AC).
+    fluid_permittivity: f64,
     /// Angular frequency ω (rad/s; 0 in DC) and the fluid's admittivity σ_f + iωε_f.
     omega: f64,
     fluid_admittivity: Complex64,
@@ -151,6 +153,12 @@ impl ElectricSolver {
         fluid: &FluidParams,
         opts: ElectricOptions,
     ) -> Result<Self, ElectricError> {
+        let eps = fluid.relative_permittivity;
+        if !(eps > 0.0 && eps.is_finite()) {
+            return Err(ElectricError::Input(format!(
+                "fluid relative permittivity must be positive and finite, got {eps}"
+            )));
+        }
         if let Err(e) = check_conductivity(fluid.conductivity) {
             return Err(ElectricError::Input(format!("fluid conductivity {e}")));
         }
@@ -205,6 +213,7 @@ impl ElectricSolver {
             layout,
             mg,
             fluid_conductivity: fluid.conductivity,
+            fluid_permittivity: fluid.relative_permittivity,
             omega: electric.angular_frequency(),
             fluid_admittivity: admittivity(
                 fluid.conductivity,
@@ -255,11 +264,7 @@ impl ElectricSolver {
     /// Drives the same electrodes at another frequency (Hz), keeping the multigrid
     /// hierarchy, the electrodes' solution (both independent of ω) and the warm start, which
     /// a frequency sweep then carries from one frequency to the next.
-    pub fn set_frequency(
-        &mut self,
-        fluid: &FluidParams,
-        frequency: f64,
-    ) -> Result<(), ElectricError> {
+    pub fn set_frequency(&mut self, frequency: f64) -> Result<(), ElectricError> {
         let omega = std::f64::consts::TAU * frequency;
         if !(frequency >= 0.0 && omega.is_finite()) {
             return Err(ElectricError::Input(format!(
@@ -268,7 +273,7 @@ impl ElectricSolver {
         }
         self.omega = omega;
         self.fluid_admittivity =
-            admittivity(fluid.conductivity, fluid.relative_permittivity, omega);
+            admittivity(self.fluid_conductivity, self.fluid_permittivity, omega);
         Ok(())
     }
 
@@ -523,9 +528,18 @@ impl ElectricSolver {
         // Right-hand side −R(0, φ_b); the electrodes' potential is real (its imaginary part
         // is zero unless `exact_boundary_im` gives one).
         let zero = vec![0.0; parts * n];
-        let zero_field = Field::zeros(self.layout.clone());
-        let boundary_im = self.boundary_solution_im.as_ref().unwrap_or(&zero_field);
-        let boundary: Vec<&Field> = [&self.boundary_solution, boundary_im][..parts].to_vec();
+        // A zero imaginary boundary field only where one is needed (no whole field in DC).
+        let zero_field = (parts == 2 && self.boundary_solution_im.is_none())
+            .then(|| Field::zeros(self.layout.clone()));
+        let mut boundary = vec![&self.boundary_solution];
+        if parts == 2 {
+            boundary.push(
+                self.boundary_solution_im
+                    .as_ref()
+                    .or(zero_field.as_ref())
+                    .expect("an imaginary boundary field"),
+            );
+        }
         let rb = self.interface_residual(comm, &geo, particles, &zero, &boundary);
         let rhs = Augmented {
             q: rb.iter().map(|v| -v).collect(),

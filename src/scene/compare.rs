@@ -58,6 +58,12 @@ fn physics(scene: &Scene) -> String {
     };
     s.text.clear();
     s.source.clear();
+    // A DC field never reads the particles' permittivities.
+    if !s.electric.is_ac() {
+        for p in &mut s.particles {
+            p.relative_permittivity = 0.0;
+        }
+    }
     format!("{s:?}")
 }
 
@@ -268,6 +274,34 @@ every = 0.1
             .replace("max_step = 0.05", "max_step = 5e-2\ncfl = 0.5");
         let moved = format!("{}\n[electric]\nleft_potential = -0.5\n", t);
         assert!(changes(&moved).is_empty(), "{:?}", changes(&moved));
+    }
+
+    #[test]
+    fn permittivities_matter_in_ac_only() {
+        let eps = BASE.replacen(
+            "conductivity = 1e-5",
+            "conductivity = 1e-5\nrelative_permittivity = 2.5",
+            1,
+        );
+        assert!(changes(&eps).is_empty(), "{:?}", changes(&eps));
+        let ac = |e: &str| {
+            format!(
+                "[electric]\nfrequency = 1e5\n{}",
+                BASE.replace(
+                    "conductivity = 1e-5",
+                    &format!("conductivity = 1e-5\nrelative_permittivity = {e}"),
+                )
+            )
+        };
+        let c = restart_changes(&scene(&ac("2.5")), &scene(&ac("3.0")), &Limits::serial()).unwrap();
+        let keys: Vec<&str> = c.iter().map(|c| c.key.as_str()).collect();
+        assert_eq!(
+            keys,
+            [
+                "particles[0].relative_permittivity",
+                "particles[1].relative_permittivity"
+            ]
+        );
     }
 
     #[test]

@@ -2,8 +2,9 @@
 //! most of them less conductive than the fluid, placed at random without overlap in a box
 //! that grows with the particle count at a fixed cell size and field strength.
 //!
-//! `chain_suspension [OUT] [SEED] [COUNT] [END]` (defaults `inputs/examples/chains_256.toml`,
-//! 1, 256, 3 s). The cell size is 0.8 µm (the smallest semi-axis, 3 µm, spans 3.75 cells;
+//! `chain_suspension [OUT] [SEED] [COUNT] [END] [NX NY]` (defaults
+//! `inputs/examples/chains_256.toml`, 1, 256, 3 s; `NX NY` a box of that many cells instead of
+//! the square one, for the weak-scaling scenes of `scripts/weak_scaling.sh`). The cell size is 0.8 µm (the smallest semi-axis, 3 µm, spans 3.75 cells;
 //! scenes need 3); the box is `n × n` cells with `n = 64 ⌈384 √(COUNT/256) / 64⌉` (384² for
 //! 256 particles, 768² for 1024), so the area fraction stays near 13% and every grid is a
 //! multiple of 64 (the multigrid halves it to a direct coarse solve). The electrode potentials are ±0.5 V × width / 150 µm, the paper's
@@ -70,7 +71,7 @@ fn cells(count: usize) -> usize {
     64 * ((n / 64.0).ceil() as usize).max(1)
 }
 
-fn place(seed: u64, count: usize, width: f64) -> Result<Vec<Body>, String> {
+fn place(seed: u64, count: usize, [width, height]: [f64; 2]) -> Result<Vec<Body>, String> {
     let mut rng = Lcg(seed);
     let min_gap = GAP_CELLS * H;
     let mut bodies: Vec<Body> = Vec::new();
@@ -100,10 +101,10 @@ fn place(seed: u64, count: usize, width: f64) -> Result<Vec<Body>, String> {
             Kind::Circle(r) => r,
             Kind::Ellipse { a, .. } => a,
         };
-        let span = width - 2.0 * (WALL_CLEARANCE + r);
+        let span = [width, height].map(|w| w - 2.0 * (WALL_CLEARANCE + r));
         let center = [
-            round(WALL_CLEARANCE + r + span * rng.next(), 3),
-            round(WALL_CLEARANCE + r + span * rng.next(), 3),
+            round(WALL_CLEARANCE + r + span[0] * rng.next(), 3),
+            round(WALL_CLEARANCE + r + span[1] * rng.next(), 3),
         ];
         let clear = bodies.iter().all(|b| {
             let d = (center[0] - b.center[0]).hypot(center[1] - b.center[1]);
@@ -120,8 +121,14 @@ fn place(seed: u64, count: usize, width: f64) -> Result<Vec<Body>, String> {
     Ok(bodies)
 }
 
-fn scene_text(seed: u64, end: f64, n: usize, bodies: &[Body]) -> String {
-    let width = round(n as f64 * H, 6);
+fn scene_text(seed: u64, end: f64, [nx, ny]: [usize; 2], square: bool, bodies: &[Body]) -> String {
+    let width = round(nx as f64 * H, 6);
+    let height = round(ny as f64 * H, 6);
+    let cells = if square {
+        String::new()
+    } else {
+        format!(" {nx} {ny}")
+    };
     let v = round(0.5 * width / 150.0, 6);
     let count = bodies.len();
     let more = bodies.iter().filter(|b| b.conductivity > 1e-4).count();
@@ -129,14 +136,14 @@ fn scene_text(seed: u64, end: f64, n: usize, bodies: &[Body]) -> String {
         "# A chain-assembly suspension of {count} particles ({more} of them 1e-3 S/m, the rest 1e-5 S/m,\n\
          # in 1e-4 S/m fluid): circles of radius 3 and 4.5 µm and 6 x 3 µm ellipses, written by\n\
          # `cargo run --release --example chain_suspension --\n\
-         # inputs/examples/chains_{count}.toml {seed} {count} {end}`;\n\
+         # inputs/examples/chains_{count}.toml {seed} {count} {end}{cells}`;\n\
          # do not edit by hand. Cells of 0.8 µm; bounding circles at least 4 cells apart and\n\
          # 10 µm from the walls; ±{v} V across {width} µm is the paper's field, 1 V / 150 µm.\n\
          #\n\
          # What to expect: electrically similar neighbours attract along the field and repel\n\
          # across it, so most particles assemble into chains parallel to the field (x); the\n\
          # few more conductive ones pair across the field with their less conductive neighbours.\n\
-         [domain]\nwidth = {width}\nheight = {width}\ncells = [{n}, {n}]\n\n\
+         [domain]\nwidth = {width}\nheight = {height}\ncells = [{nx}, {ny}]\n\n\
          [electric]\nleft_potential = -{v}\nright_potential = {v}\n\n\
          [fluid]\nconductivity = 1e-4\n"
     );
@@ -191,17 +198,31 @@ fn main() {
             .filter(|e: &f64| e.is_finite() && *e > 0.0)
             .unwrap_or_else(|| fail(format!("END: not a positive number of seconds: {s}")))
     });
-    let n = cells(count);
-    let bodies = place(seed, count, round(n as f64 * H, 6)).unwrap_or_else(|e| fail(e));
-    let text = scene_text(seed, end, n, &bodies);
+    let box_cells = match (args.get(4), args.get(5)) {
+        (None, None) => [cells(count); 2],
+        (Some(x), Some(y)) => [x, y].map(|v| {
+            v.parse()
+                .ok()
+                .filter(|&n: &usize| n >= 64 && n % 64 == 0)
+                .unwrap_or_else(|| fail(format!("NX NY: multiples of 64 cells, got {v}")))
+        }),
+        _ => fail("give both NX and NY, or neither".into()),
+    };
+    let square = args.len() < 5;
+    let size = box_cells.map(|n| round(n as f64 * H, 6));
+    let bodies = place(seed, count, size).unwrap_or_else(|e| fail(e));
+    let text = scene_text(seed, end, box_cells, square, &bodies);
     let scene = Scene::from_toml(&text, &out, &Limits::serial())
         .unwrap_or_else(|e| fail(format!("generated scene is invalid:\n{e}")));
     let gap = scene.min_gap().unwrap_or(f64::INFINITY);
     std::fs::write(&out, text).unwrap_or_else(|e| fail(format!("{out}: {e}")));
     println!(
-        "{out}: {} particles in a {:.1} µm box of {n}² cells, closest surface gap {:.3} µm ({:.2} cells)",
+        "{out}: {} particles in a {:.1} x {:.1} µm box of {} x {} cells, closest surface gap {:.3} µm ({:.2} cells)",
         bodies.len(),
         scene.grid.width * 1e6,
+        scene.grid.height * 1e6,
+        box_cells[0],
+        box_cells[1],
         gap * 1e6,
         gap / scene.grid.h
     );

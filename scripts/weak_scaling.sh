@@ -1,11 +1,13 @@
 #!/usr/bin/env bash
 # Weak scaling of one coupled evaluation (`depsim velocities SCENE --json`): the domain grows
 # along x with the ranks at a constant slab of COLS x ROWS cells and PER particles per rank
-# (issue 15, "Weak scaling"; docs/decomposition.md). The scenes come from the placement of the
-# generator of inputs/examples/chains_256.toml (scripts/chain_scene.py, checked here to
-# reproduce chains_256.toml byte for byte), at its density: 128 particles per 192 x 384 cells.
+# (issue 15, "Weak scaling"; docs/decomposition.md). The scenes come from the generator of
+# inputs/examples/chains_256.toml (examples/chain_suspension.rs with a box of NX x NY cells),
+# at its density: 128 particles per 192 x 384 cells.
 #
 #   scripts/weak_scaling.sh [-n "1 2 4 8 16"] [-c COLS] [-r ROWS] [-k PER] [-s SEED] BINARY
+#
+# Needs the generator built: cargo build --release --example chain_suspension.
 #
 # Per rank count P: a P*COLS x ROWS grid with P*PER particles on P ranks; measured per rank
 #   - peak RSS (/usr/bin/time -f %M around each rank), MB = 10^6 bytes;
@@ -40,13 +42,8 @@ export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_rmaps_
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 
-# The generator port must reproduce the shipped scene before its other scenes are trusted.
-python3 "$here/chain_scene.py" "$tmp/c256.toml" 1 256 384 384 3
-if ! cmp -s <(sed -n '/^\[domain\]/,$p' "$tmp/c256.toml") \
-            <(sed -n '/^\[domain\]/,$p' "$repo/inputs/examples/chains_256.toml"); then
-    echo "$0: scripts/chain_scene.py no longer reproduces inputs/examples/chains_256.toml" >&2
-    exit 1
-fi
+gen="$repo/target/release/examples/chain_suspension"
+[ -x "$gen" ] || { echo "$0: build the generator: cargo build --release --example chain_suspension" >&2; exit 1; }
 
 cat > "$tmp/wrap.sh" <<'W'
 #!/usr/bin/env bash
@@ -64,7 +61,7 @@ rows_out=()
 for p in $ranks; do
     scene=$tmp/weak_$p.toml
     nx=$((p * cols))
-    python3 "$here/chain_scene.py" "$scene" "$seed" $((p * per)) "$nx" "$rows"
+    "$gen" "$scene" "$seed" $((p * per)) 3 "$nx" "$rows" > /dev/null
     "$bin" check "$scene" --ranks "$p" > "$tmp/check.$p"
     est=$(sed -n 's/^memory: velocities: \([0-9.]*\) MiB per rank.*/\1/p' "$tmp/check.$p")
     if [ -z "$rss_check" ]; then # the executable's own footprint: `depsim check`, 1 rank
@@ -119,7 +116,7 @@ for p in $ranks; do
     rows_out+=("$p|$width x $height|$nx x $rows|$((nx * rows))|$((p * per))|$rmax|$rmean|$est|$smax|$smean|$nb|$other|$chkmean|$iters")
 done
 
-echo "scene: scripts/chain_scene.py OUT $seed \$((P*$per)) \$((P*$cols)) $rows; command: mpirun -np P $(basename "$bin") velocities SCENE --json"
+echo "scene: chain_suspension OUT $seed \$((P*$per)) 3 \$((P*$cols)) $rows; command: mpirun -np P $(basename "$bin") velocities SCENE --json"
 echo "baseline (\`check\`, 1 rank, peak RSS): $(mb "$rss_check") MB"
 echo
 echo "| ranks | domain (µm) | cells | cells (total) | particles | peak RSS per rank, max (MB) | mean (MB) | \`check\` estimate (MiB) | bytes sent per rank, max (MB) | mean (MB) | rank P/2 to its neighbours (MB) | to each other rank (MB) | \`check\` on P ranks, ranks ≥ 1 (MB) | iterations (interface / constraint / Stokes) |"

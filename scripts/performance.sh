@@ -11,8 +11,9 @@
 # Sections: the machine and its load; case 2c to t = 5 s on one rank; the solver benchmarks
 # (`depsim bench electric|hydro|coupled|run --plots docs/figures`); strong scaling and memory
 # (scripts/scaling.sh); and what a scene does not pay for (`forces` against `velocities`,
-# outputs off, Stokes against Navier–Stokes state, far-apart particles). About 25 minutes on
-# 2 free cores; run it on a quiet machine, the seconds are wall clock. Needs GNU time.
+# outputs off, Stokes against Navier–Stokes state, far-apart particles). 4 to 8 minutes on the
+# 2 free cores of the AMD machine of 2026-12-22 (25 on the Intel machine of 2026-12-14); run it
+# on a quiet machine, the seconds are wall clock. Needs GNU time.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"

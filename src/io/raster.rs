@@ -157,16 +157,33 @@ pub fn paint(
 /// at its centre, cells of size `[cx, cy]`, `ny` rows) on the squares whose lower-left
 /// centre is in a column of `squares`, by marching squares: a level crosses every edge
 /// whose end values straddle it, at the linearly interpolated point, and the crossings are
-/// joined in pairs (the saddle case by the mean of the four values).
+/// joined in pairs (the saddle case by the mean of the four values). (The tests' one-level
+/// form of [`level_segments`].)
+#[cfg(test)]
 pub fn square_segments(
     at: impl Fn(usize, usize) -> f64,
     squares: Range<usize>,
     ny: usize,
-    [cx, cy]: [f64; 2],
+    cell: [f64; 2],
     level: f64,
 ) -> Vec<Segment> {
+    level_segments(at, squares, ny, cell, &[level])
+        .pop()
+        .unwrap_or_default()
+}
+
+/// [`square_segments`] of every level in one pass over the squares: each square's values
+/// are read once, and only the levels between its least and largest value are traced. The
+/// segments of each level come in the same order as from [`square_segments`].
+pub fn level_segments(
+    at: impl Fn(usize, usize) -> f64,
+    squares: Range<usize>,
+    ny: usize,
+    [cx, cy]: [f64; 2],
+    levels: &[f64],
+) -> Vec<Vec<Segment>> {
     let centre = |i: usize, j: usize| [(i as f64 + 0.5) * cx, (j as f64 + 0.5) * cy];
-    let mut out = Vec::new();
+    let mut out = vec![Vec::new(); levels.len()];
     for i in squares {
         for j in 0..ny.saturating_sub(1) {
             // Corners counter-clockwise from the lower left.
@@ -175,35 +192,46 @@ pub fn square_segments(
             if v.iter().any(|x| !x.is_finite()) {
                 continue;
             }
-            let above = v.map(|x| x >= level);
-            // Crossings on edges k = (corner k, corner k + 1).
-            let mut cross: Vec<(usize, [f64; 2])> = Vec::with_capacity(4);
-            for k in 0..4 {
-                let l = (k + 1) % 4;
-                if above[k] != above[l] {
-                    let t = (level - v[k]) / (v[l] - v[k]);
-                    let (p, q) = (
-                        centre(corners[k].0, corners[k].1),
-                        centre(corners[l].0, corners[l].1),
-                    );
-                    cross.push((k, [p[0] + t * (q[0] - p[0]), p[1] + t * (q[1] - p[1])]));
+            let lo = v.iter().copied().fold(f64::INFINITY, f64::min);
+            let hi = v.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+            for (level, segments) in levels.iter().zip(&mut out) {
+                let level = *level;
+                // No corner on either side of the level: no crossing (`x >= level` below).
+                if !(lo < level && level <= hi) {
+                    continue;
                 }
-            }
-            match cross.len() {
-                2 => out.push([cross[0].1, cross[1].1]),
-                4 => {
-                    // Saddle: the mean decides whether corner 0's side joins edges 3–0 or
-                    // 0–1 with their neighbours.
-                    let mean = v.iter().sum::<f64>() / 4.0;
-                    if (mean >= level) == above[0] {
-                        out.push([cross[0].1, cross[1].1]);
-                        out.push([cross[2].1, cross[3].1]);
-                    } else {
-                        out.push([cross[1].1, cross[2].1]);
-                        out.push([cross[3].1, cross[0].1]);
+                let above = v.map(|x| x >= level);
+                // Crossings on edges k = (corner k, corner k + 1).
+                let mut cross = [(0usize, [0.0f64; 2]); 4];
+                let mut n = 0;
+                for k in 0..4 {
+                    let l = (k + 1) % 4;
+                    if above[k] != above[l] {
+                        let t = (level - v[k]) / (v[l] - v[k]);
+                        let (p, q) = (
+                            centre(corners[k].0, corners[k].1),
+                            centre(corners[l].0, corners[l].1),
+                        );
+                        cross[n] = (k, [p[0] + t * (q[0] - p[0]), p[1] + t * (q[1] - p[1])]);
+                        n += 1;
                     }
                 }
-                _ => {}
+                match n {
+                    2 => segments.push([cross[0].1, cross[1].1]),
+                    4 => {
+                        // Saddle: the mean decides whether corner 0's side joins edges 3–0 or
+                        // 0–1 with their neighbours.
+                        let mean = v.iter().sum::<f64>() / 4.0;
+                        if (mean >= level) == above[0] {
+                            segments.push([cross[0].1, cross[1].1]);
+                            segments.push([cross[2].1, cross[3].1]);
+                        } else {
+                            segments.push([cross[1].1, cross[2].1]);
+                            segments.push([cross[3].1, cross[0].1]);
+                        }
+                    }
+                    _ => {}
+                }
             }
         }
     }
@@ -222,14 +250,11 @@ pub fn view_contours(
         frame.width / frame.nx as f64,
         frame.height / frame.ny as f64,
     ];
-    levels
-        .iter()
-        .map(|&level| {
-            let mut lines = square_segments(at, squares.clone(), frame.ny, cell, level);
-            lines.retain(|[a, b]| frame.shows(a) && frame.shows(b));
-            lines
-        })
-        .collect()
+    let mut all = level_segments(at, squares, frame.ny, cell, levels);
+    for lines in &mut all {
+        lines.retain(|[a, b]| frame.shows(a) && frame.shows(b));
+    }
+    all
 }
 
 #[cfg(test)]

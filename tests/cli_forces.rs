@@ -29,7 +29,7 @@ png = true
 
 fn run(ranks: usize, dir: &Path) -> serde_json::Value {
     let out = testing::depsim_stdout(ranks, dir, &["forces", "scene.toml", "--json"]);
-    serde_json::from_slice(&out).expect("stdout is one JSON document")
+    serde_json::from_str(&out).expect("stdout is one JSON document")
 }
 
 fn f(v: &serde_json::Value, k: usize, key: &str, c: usize) -> f64 {

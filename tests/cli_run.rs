@@ -2,8 +2,6 @@
 //! from 1 and 2 ranks, and a run restarted from a checkpoint (on another rank count)
 //! repeating the uninterrupted one byte for byte, its plots included.
 
-use testing::Bounded;
-
 use std::path::{Path, PathBuf};
 
 /// Two similar circles at 45° (tests/inputs/two_circles.toml): they start turning clockwise
@@ -27,15 +25,8 @@ fn scratch(name: &str, text: &str) -> PathBuf {
 }
 
 fn depsim(ranks: usize, dir: &Path, extra: &[&str]) {
-    let out = testing::depsim(ranks, dir, &["run", "scene.toml"])
-        .args(extra)
-        .bounded_output()
-        .expect("mpirun not found: install OpenMPI (scripts/setup.sh)");
-    assert!(
-        out.status.success(),
-        "{ranks} ranks {extra:?}: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    let args: Vec<&str> = ["run", "scene.toml"].iter().chain(extra).copied().collect();
+    testing::depsim_stdout(ranks, dir, &args);
 }
 
 fn rows(dir: &Path) -> Vec<String> {

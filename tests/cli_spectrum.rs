@@ -35,7 +35,7 @@ directory = "out"
 
 fn spectrum(ranks: usize, dir: &std::path::Path, sweep: &str) -> serde_json::Value {
     let args = ["spectrum", "scene.toml", "--frequencies", sweep, "--json"];
-    serde_json::from_slice(&testing::depsim_stdout(ranks, dir, &args)).unwrap()
+    serde_json::from_str(&testing::depsim_stdout(ranks, dir, &args)).unwrap()
 }
 
 fn numbers(v: &serde_json::Value) -> Vec<f64> {

@@ -1,8 +1,6 @@
 //! 1 vs 2 vs 3 (and 5) ranks: the electric solve gives bitwise-identical forces, torques, contour
 //! forces and potential sum. Runs the `electric_scene` example under `mpirun`.
 
-use testing::Bounded;
-
 fn run(ranks: usize, args: &[&str], moved: Option<&str>, frequency: Option<&str>) -> Vec<String> {
     let mut cmd = testing::mpirun(ranks, &testing::example("electric_scene"));
     cmd.args(args);
@@ -12,16 +10,7 @@ fn run(ranks: usize, args: &[&str], moved: Option<&str>, frequency: Option<&str>
     if let Some(f) = frequency {
         cmd.env("ELECTRIC_FREQUENCY", f);
     }
-    let out = cmd
-        .bounded_output()
-        .expect("mpirun must be installed to run the decomposition tests");
-    assert!(
-        out.status.success(),
-        "{ranks} ranks failed: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    String::from_utf8(out.stdout)
-        .unwrap()
+    testing::stdout_of(&mut cmd, &format!("{ranks} ranks"))
         .lines()
         .filter(|l| l.starts_with("bits") || l.starts_with('{'))
         .map(String::from)

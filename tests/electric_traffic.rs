@@ -27,22 +27,13 @@
 //! bounds.
 
 use std::f64::consts::PI;
-use testing::Bounded;
 
 /// Per rank: `[residual bytes, residuals, expansion bytes, expansions, force bytes]`.
 fn traffic(radius: f64) -> Vec<[f64; 5]> {
-    let out = testing::mpirun(2, &testing::example("electric_scene"))
-        .args(["128", "halves"])
-        .env("ELECTRIC_RADII", format!("{radius},3"))
-        .bounded_output()
-        .expect("mpirun must be installed to run the decomposition tests");
-    assert!(
-        out.status.success(),
-        "2 ranks failed: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    String::from_utf8(out.stdout)
-        .unwrap()
+    let mut cmd = testing::mpirun(2, &testing::example("electric_scene"));
+    cmd.args(["128", "halves"])
+        .env("ELECTRIC_RADII", format!("{radius},3"));
+    testing::stdout_of(&mut cmd, "2 ranks")
         .lines()
         .filter_map(|l| l.strip_prefix("traffic "))
         .map(|l| {

@@ -6,8 +6,6 @@
 //! doubles per marker and product, as before distribution) would exceed the bound. And the
 //! velocities are bitwise the same on 1, 2 and 4 ranks.
 
-use testing::Bounded;
-
 /// Bytes of one exact inner product on more than one rank: an integer reduction of 71 words.
 const DOT: f64 = 71.0 * 8.0;
 /// GMRES restart length of the default options (one cycle here).
@@ -23,15 +21,8 @@ struct Rank {
 }
 
 fn run(ranks: usize) -> (Vec<Rank>, String) {
-    let out = testing::mpirun(ranks, &testing::example("hydro_traffic"))
-        .bounded_output()
-        .expect("mpirun runs");
-    assert!(
-        out.status.success(),
-        "{ranks} ranks failed: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let text = String::from_utf8(out.stdout).unwrap();
+    let mut cmd = testing::mpirun(ranks, &testing::example("hydro_traffic"));
+    let text = testing::stdout_of(&mut cmd, &format!("{ranks} ranks"));
     let mut rows = Vec::new();
     let mut bits = String::new();
     for line in text.lines() {

@@ -8,8 +8,6 @@
 //! free net flux (zero anyway by the mirror symmetry about the vertical through the centre).
 //! The 1 vs 2 rank comparison runs `examples/hydro_wall.rs` under mpirun.
 
-use testing::Bounded;
-
 use decomposition::{Comm, Environment};
 use depsim::grid::{Grid, SlabGrid};
 use depsim::physics::hydrodynamics::{HydroMethod, HydroOptions, HydroSolver};
@@ -147,16 +145,9 @@ fn cylinder_moving_normal_to_a_wall_matches_jeffrey_onishi_and_converges() {
 /// The normal velocity printed by `hydro_wall 8 2` on `ranks` ranks (the cylinder straddles
 /// the slab boundary at x = W/2 on 2 ranks).
 fn velocity_on(ranks: usize) -> String {
-    let out = testing::mpirun(ranks, &testing::example("hydro_wall"))
-        .args(["8", "2"])
-        .bounded_output()
-        .expect("mpirun runs");
-    assert!(
-        out.status.success(),
-        "{ranks} ranks: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let text = String::from_utf8(out.stdout).unwrap();
+    let mut cmd = testing::mpirun(ranks, &testing::example("hydro_wall"));
+    cmd.args(["8", "2"]);
+    let text = testing::stdout_of(&mut cmd, &format!("{ranks} ranks"));
     // The printed shortest round-trip form: equal strings are equal f64 bits.
     let key = "\"velocity_y\":";
     let start = text

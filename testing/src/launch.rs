@@ -48,16 +48,25 @@ pub fn depsim(ranks: usize, dir: &Path, args: &[&str]) -> Command {
     cmd
 }
 
-/// Runs [`depsim`] to its end (bounded in time), asserting success: its standard output.
-pub fn depsim_stdout(ranks: usize, dir: &Path, args: &[&str]) -> Vec<u8> {
-    let out = crate::Bounded::bounded_output(&mut depsim(ranks, dir, args))
+/// Runs `cmd` to its end (bounded in time), asserting that it succeeded (`what` names it in
+/// the failure, with its standard error): its standard output.
+pub fn stdout_of(cmd: &mut Command, what: &str) -> String {
+    let out = crate::Bounded::bounded_output(cmd)
         .expect("mpirun not found: install OpenMPI (scripts/setup.sh)");
     assert!(
         out.status.success(),
-        "depsim {args:?} on {ranks} ranks: {}",
+        "{what} failed: {}",
         String::from_utf8_lossy(&out.stderr)
     );
-    out.stdout
+    String::from_utf8(out.stdout).expect("UTF-8 output")
+}
+
+/// Runs [`depsim`] to its end (bounded in time), asserting success: its standard output.
+pub fn depsim_stdout(ranks: usize, dir: &Path, args: &[&str]) -> String {
+    stdout_of(
+        &mut depsim(ranks, dir, args),
+        &format!("depsim {args:?} on {ranks} ranks"),
+    )
 }
 
 /// Runs [`depsim`] to its end (bounded in time): its exit code and its standard error.

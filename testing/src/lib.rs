@@ -14,7 +14,7 @@ pub mod scene;
 pub use bounded::{kill_tree, output_within, wait_within, Bounded, HANG};
 pub use launch::{
     depsim, depsim_bin, depsim_niced, depsim_stderr, depsim_stdout, example, mpirun, profile_dir,
-    rank_pids,
+    rank_pids, stdout_of,
 };
 pub use outputs::{copy_dir, dir_contents, same_h5, trajectory_rows};
 pub use scene::{scratch, two_circles, with_keys, TWO_CIRCLES};

@@ -167,10 +167,12 @@ pub fn spectrum(scene: &Scene, comm: &Comm, sweep: &Sweep) -> Result<SpectrumRep
     let mut force = vec![vec![]; n];
     let mut torque = vec![vec![]; n];
     let mut iterations = vec![];
+    // The loads only: a sweep writes no fields.
     for &f in &freqs {
         solver.set_frequency(f)?;
-        let sol = solver.solve(comm, &fluid, &electric.at_frequency(f), &scene.particles)?;
-        for (k, pf) in sol.forces.iter().enumerate() {
+        let sol = solver.solve_potential(comm, &scene.particles)?;
+        let (loads, _, _) = solver.loads(comm, &sol, &scene.particles, fluid.permittivity());
+        for (k, pf) in loads.iter().enumerate() {
             force[k].push(pf.dep_force());
             torque[k].push(pf.torque);
         }

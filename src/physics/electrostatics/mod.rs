@@ -196,7 +196,64 @@ impl ElectricSolver {
     ) -> Result<ElectricSolution, ElectricError> {
         let t0 = Instant::now();
         let sol = self.solve_potential(comm, particles)?;
-        let eps = fluid.permittivity();
+        let (forces, markers, force_bytes) =
+            self.loads(comm, &sol, particles, fluid.permittivity());
+        let geo = &sol.geometry;
+        let (ex, ey, mut em) = electric_field(
+            comm,
+            self,
+            Some(electric),
+            geo,
+            &sol.potential,
+            &sol.q_near,
+            &sol.dq_near,
+        );
+        let imaginary = sol.imaginary.as_ref().map(|im| {
+            let (ix, iy, im_mag) = electric_field(
+                comm,
+                self,
+                None,
+                geo,
+                &im.potential,
+                &im.q_near,
+                &im.dq_near,
+            );
+            // The rms field: |E|_rms² = ½ (|Re Ê|² + |Im Ê|²).
+            for (a, b) in em.raw_mut().iter_mut().zip(im_mag.raw()) {
+                *a = (0.5 * (*a * *a + b * b)).sqrt();
+            }
+            ImaginaryFields {
+                potential: im.potential.clone(),
+                field_x: ix,
+                field_y: iy,
+            }
+        });
+        Ok(ElectricSolution {
+            forces,
+            potential: sol.potential,
+            field_x: ex,
+            field_y: ey,
+            field_magnitude: em,
+            imaginary,
+            markers,
+            iterations: sol.iterations,
+            poisson_iterations: sol.poisson_iterations,
+            interface_traffic: sol.interface_traffic,
+            force_bytes,
+            residual: sol.residual,
+            wall_time: t0.elapsed().as_secs_f64(),
+        })
+    }
+
+    /// The DEP force and torque on each particle of a solved potential (in AC their period
+    /// averages), this rank's marker records, and the bytes sent for them. Collective.
+    pub fn loads(
+        &self,
+        comm: &Comm,
+        sol: &PotentialSolution,
+        particles: &[Particle],
+        eps: f64,
+    ) -> (Vec<ParticleForce>, Vec<MarkerRecord>, u64) {
         let before = comm.times().bytes_sent;
         let geo = &sol.geometry;
         let (mut surf, mut markers) = mst::surface_forces(
@@ -257,50 +314,7 @@ impl ElectricSolver {
                 contour_offset: *d,
             })
             .collect();
-        let (ex, ey, mut em) = electric_field(
-            comm,
-            self,
-            Some(electric),
-            geo,
-            &sol.potential,
-            &sol.q_near,
-            &sol.dq_near,
-        );
-        let imaginary = sol.imaginary.as_ref().map(|im| {
-            let (ix, iy, im_mag) = electric_field(
-                comm,
-                self,
-                None,
-                geo,
-                &im.potential,
-                &im.q_near,
-                &im.dq_near,
-            );
-            // The rms field: |E|_rms² = ½ (|Re Ê|² + |Im Ê|²).
-            for (a, b) in em.raw_mut().iter_mut().zip(im_mag.raw()) {
-                *a = (0.5 * (*a * *a + b * b)).sqrt();
-            }
-            ImaginaryFields {
-                potential: im.potential.clone(),
-                field_x: ix,
-                field_y: iy,
-            }
-        });
-        Ok(ElectricSolution {
-            forces,
-            potential: sol.potential,
-            field_x: ex,
-            field_y: ey,
-            field_magnitude: em,
-            imaginary,
-            markers,
-            iterations: sol.iterations,
-            poisson_iterations: sol.poisson_iterations,
-            interface_traffic: sol.interface_traffic,
-            force_bytes,
-            residual: sol.residual,
-            wall_time: t0.elapsed().as_secs_f64(),
-        })
+        (forces, markers, force_bytes)
     }
 }
 

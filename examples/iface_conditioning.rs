@@ -106,8 +106,7 @@ fn main() {
         for j in 0..n2 {
             let mut e = vec![0.0; n2];
             e[j] = 1.0;
-            let mut v = flow.response(comm, &e, None).0;
-            geo.add_normal_mode(&e, &mut v);
+            let v = flow.constraint_response_global(comm, &e);
             for i in 0..n2 {
                 m[(i, j)] = v[i];
             }
@@ -127,7 +126,7 @@ fn main() {
             })
             .unwrap();
         let vt = sv.v_t.as_ref().unwrap();
-        let c = &geo.controls[0];
+        let c = geo.control(0).expect("one rank reads every body");
         let (mut fnv, mut ftv) = (vec![], vec![]);
         for (a, nrm) in c.normal.iter().enumerate() {
             let (x, y) = (vt[(imin, 2 * a)], vt[(imin, 2 * a + 1)]);
@@ -201,9 +200,8 @@ fn main() {
             |lam, _| {
                 solves += 1;
                 let t = Instant::now();
-                let mut v = flow.response(comm, lam, None).0;
+                let v = flow.constraint_response_global(comm, lam);
                 t_solve += t.elapsed().as_secs_f64();
-                geo.add_normal_mode(lam, &mut v);
                 v
             },
             &[],

@@ -53,7 +53,7 @@ fn main() {
             .collect();
         let mut flow = SharpFlow::new(&geo, &mut stokes);
         let t_resp = best(&mut || {
-            flow.response(comm, &lam, None);
+            flow.response_global(comm, &lam, None, None);
         });
         let t_corr = best(&mut || {
             flow.corrections(comm, &lam);

@@ -60,7 +60,7 @@ fn crossed(m: &RigidManufactured, h: f64, row: usize, i: usize, j: usize) -> boo
 fn exact_lambda(geo: &SharpGeometry, h: f64) -> Vec<f64> {
     let m = flow();
     let mut lam = Vec::new();
-    for (t, w) in geo.controls[0].t.iter().zip(geo.weights(0)) {
+    for (t, w) in geo.control(0).unwrap().t.iter().zip(geo.weights(0)) {
         let f = m.traction(*t);
         lam.extend([f[0] * h / m.mu * w, f[1] * h / m.mu * w]);
     }
@@ -125,7 +125,7 @@ fn speed(m: &RigidManufactured) -> f64 {
 fn boundary_error(geo: &SharpGeometry, vel: impl IntoIterator<Item = [f64; 2]>) -> f64 {
     let m = flow();
     let mut e = 0.0f64;
-    for (x, v) in geo.controls[0].x.iter().zip(vel) {
+    for (x, v) in geo.control(0).unwrap().x.iter().zip(vel) {
         let r = [x[0] - m.c[0], x[1] - m.c[1]];
         let rig = [
             m.velocity[0] - m.omega * r[1],
@@ -175,8 +175,13 @@ fn forward_errors(comm: &Comm, n: usize, discrete: bool) -> [f64; 3] {
     let (slab, particles) = setup(comm, n);
     let h = slab.grid.h;
     let geo = SharpGeometry::new(comm, &slab, &particles, 2.0).unwrap();
-    let traction: Vec<Vec<[f64; 2]>> =
-        vec![geo.controls[0].t.iter().map(|&t| m.traction(t)).collect()];
+    let traction: Vec<Vec<[f64; 2]>> = vec![geo
+        .control(0)
+        .unwrap()
+        .t
+        .iter()
+        .map(|&t| m.traction(t))
+        .collect()];
     let (fu, fv, g) = if discrete {
         let stokes = StokesSolver::new(&slab, NetFlux::Free).unwrap();
         let exact = sampled(&stokes, h);

@@ -1,5 +1,6 @@
-//! The multiblob rigid-body solve sends no marker data beyond the owner exchanges: on a scene
-//! whose marker rings all lie inside single slabs (`examples/hydro_traffic.rs`), the bytes
+//! The rigid-body solve of either coupling sends no marker or control-point data beyond the
+//! owner exchanges: on a scene whose marker rings all lie inside single slabs
+//! (`examples/hydro_traffic.rs`), the bytes
 //! each rank sends outside the grid's own Stokes solves are bounded by the constraint solve's
 //! inner products and a few scalars and per-body values, whatever the marker count. A
 //! replicated marker list (every rank gathering every marker's interpolated velocity, 3
@@ -18,11 +19,13 @@ struct Rank {
     iterations: f64,
     markers: f64,
     bodies: f64,
+    halo: f64,
 }
 
-fn run(ranks: usize) -> (Vec<Rank>, String) {
+fn run(ranks: usize, coupling: &str) -> (Vec<Rank>, String) {
     let mut cmd = testing::mpirun(ranks, &testing::example("hydro_traffic"));
-    let text = testing::stdout_of(&mut cmd, &format!("{ranks} ranks"));
+    cmd.arg(coupling);
+    let text = testing::stdout_of(&mut cmd, &format!("{coupling}, {ranks} ranks"));
     let mut rows = Vec::new();
     let mut bits = String::new();
     for line in text.lines() {
@@ -42,6 +45,7 @@ fn run(ranks: usize) -> (Vec<Rank>, String) {
                 iterations: w[3],
                 markers: w[4],
                 bodies: w[5],
+                halo: w[6],
             });
         }
     }
@@ -51,14 +55,25 @@ fn run(ranks: usize) -> (Vec<Rank>, String) {
 
 #[test]
 fn particle_traffic_does_not_grow_with_the_markers_and_results_match_across_ranks() {
-    let (one, bits) = run(1);
+    traffic("multiblob");
+}
+
+#[test]
+fn interface_traffic_does_not_grow_with_the_control_points_and_results_match_across_ranks() {
+    traffic("interface");
+}
+
+fn traffic(coupling: &str) {
+    let (one, bits) = run(1, coupling);
     assert!(one.iter().all(|r| r.bytes == 0.0), "one rank sends nothing");
     for p in [2usize, 4] {
-        let (rows, b) = run(p);
-        assert_eq!(b, bits, "{p} ranks differ from 1 rank");
+        let (rows, b) = run(p, coupling);
+        assert_eq!(b, bits, "{coupling}: {p} ranks differ from 1 rank");
         let pf = p as f64;
         for (r, row) in rows.iter().enumerate() {
-            let particle = row.bytes - row.solves * row.grid_per_solve;
+            // The interface coupling may read the last product's flow once more (the velocity
+            // copies' halo, no solve).
+            let particle = row.bytes - row.solves * row.grid_per_solve - row.halo;
             let i = row.iterations;
             // FGMRES inner products: two right-hand-side norms, three per restart (the
             // warm-start rescale and the residual norm; the first and the final check), and
@@ -68,13 +83,19 @@ fn particle_traffic_does_not_grow_with_the_markers_and_results_match_across_rank
             // ranks (4 doubles), and a few scalar reductions (markers outside, preconditioner
             // failure, scales, rigidity: 8 bytes each).
             let owned_bodies = (row.bodies / pf).ceil();
-            let bound =
-                DOT * dots + 8.0 * row.solves + 32.0 * owned_bodies * (pf - 1.0) + 8.0 * 16.0;
+            // The interface coupling builds two exchange plans (control-force rings, the
+            // bodies' balance sums) per solve, each swapping one count per rank pair.
+            let plans = if coupling == "interface" { 2.0 } else { 0.0 };
+            let bound = DOT * dots
+                + 8.0 * row.solves
+                + 32.0 * owned_bodies * (pf - 1.0)
+                + 8.0 * 16.0
+                + plans * 8.0 * (pf - 1.0);
             // What a replicated marker list would add: every rank's interpolated velocities
             // (index + 2 values) to every other rank at every product.
             let replicated = 24.0 * (row.markers / pf) * (pf - 1.0) * row.solves;
             println!(
-                "{p} ranks, rank {r}: {} bytes, of which particles {particle} (bound {bound}, \
+                "{coupling}, {p} ranks, rank {r}: {} bytes, of which particles {particle} (bound {bound}, \
                  a replicated gather would add {replicated}); {} solves of {} grid bytes, {i} \
                  iterations, {} markers",
                 row.bytes, row.solves, row.grid_per_solve, row.markers
@@ -82,7 +103,7 @@ fn particle_traffic_does_not_grow_with_the_markers_and_results_match_across_rank
             assert!(particle >= 0.0, "the grid share is measured alone");
             assert!(
                 particle <= bound,
-                "{p} ranks, rank {r}: {particle} bytes of particle traffic above {bound}"
+                "{coupling}, {p} ranks, rank {r}: {particle} bytes of particle traffic above {bound}"
             );
             assert!(
                 particle + replicated > bound,

@@ -646,13 +646,13 @@ fn angles_are_degrees_and_defaults_apply() {
         (s.fluid.model, s.fluid.net_flux),
         (FluidModel::Auto, NetFlux::Free)
     );
-    assert_eq!(s.coupling, HydroMethod::Multiblob);
-    let interface = minimal.replace(
+    assert_eq!(s.coupling, HydroMethod::Interface);
+    let multiblob = minimal.replace(
         "[[particles]]",
-        "[fluid]\ncoupling = \"interface\"\n[[particles]]",
+        "[fluid]\ncoupling = \"multiblob\"\n[[particles]]",
     );
-    let m = Scene::from_toml(&interface, "t", &Limits::serial()).unwrap();
-    assert_eq!(m.coupling, HydroMethod::Interface);
+    let m = Scene::from_toml(&multiblob, "t", &Limits::serial()).unwrap();
+    assert_eq!(m.coupling, HydroMethod::Multiblob);
     assert_eq!(s.particles[0].body.pose.angle, 0.0);
     assert_eq!(
         (s.time.end, s.time.max_step, s.time.scheme),

@@ -33,6 +33,7 @@ use crate::dynamics::stepper::{BodyState, Evaluation};
 use crate::geometry::symmetric_count;
 use crate::physics::electrostatics::mst::MarkerRecord;
 use crate::physics::electrostatics::GHOST as ELECTRIC_GHOST;
+use crate::physics::hydrodynamics::sharp::{control_count, MIN_CONTROLS};
 use crate::physics::hydrodynamics::{HydroMethod, HydroOptions};
 use crate::physics::FluidModel;
 use crate::scene::{Scene, ShapeKind, MIN_COLUMNS_PER_RANK};
@@ -381,11 +382,18 @@ impl Hydro {
         ];
         let h = scene.grid.h;
         let opts = HydroOptions::default();
+        let interface = scene.coupling == HydroMethod::Interface;
+        // Markers (multiblob) or control points (interface) of every body.
         let markers: Vec<f64> = scene
             .particles
             .iter()
             .map(|p| {
-                symmetric_count(p.body.shape.perimeter() / (opts.marker_spacing * h), 16) as f64
+                let per = p.body.shape.perimeter() / h;
+                if interface {
+                    control_count(per, opts.control_spacing, MIN_CONTROLS) as f64
+                } else {
+                    symmetric_count(per / opts.marker_spacing, 16) as f64
+                }
             })
             .collect();
         let total: f64 = markers.iter().sum();
@@ -393,14 +401,9 @@ impl Hydro {
         let restart = scene.solver.fluid_restart.min(scene.solver.max_iterations) as f64;
         // `RigidPreconditioner`: each body's 2n x 2n Cholesky factor and 2n x 3 block on its
         // owner, and, while a body's block is built, its sampled mobility beside its factor.
-        // The multiblob coupling distributes the bodies, the basis and the markers by slab;
-        // the interface coupling replicates them.
-        let distributed = scene.coupling == HydroMethod::Multiblob;
-        let (share, kind) = if distributed {
-            (z.slab_share, "distributed")
-        } else {
-            (1.0, "replicated")
-        };
+        // Both couplings distribute the bodies, the basis and the markers by slab.
+        let share = z.slab_share;
+        let kind = "distributed";
         let blocks: f64 = share
             * markers
                 .iter()
@@ -421,6 +424,23 @@ impl Hydro {
             ),
             // Marker positions, rings and interpolated velocities, a few dozen bytes each.
             term("IB markers", total * share * 8.0 * F64),
+            // Interface coupling: about 10 crossed row terms per cell of boundary (u-, v-momentum
+            // and continuity rows, each crossed segment in two rows), each with the
+            // interpolation weights over its body's n control points and 6 coefficients.
+            term(
+                "interface coupling: crossed row terms",
+                if interface {
+                    share
+                        * scene
+                            .particles
+                            .iter()
+                            .zip(&markers)
+                            .map(|(p, n)| 10.0 * p.body.shape.perimeter() / h * (n + 14.0) * F64)
+                            .sum::<f64>()
+                } else {
+                    0.0
+                },
+            ),
             fields(3.0, z.s, "rigid solve: the new flow"),
         ];
         let inertial = vec![

@@ -276,16 +276,14 @@ fn fluid(c: &mut Checker, f: Option<&RawFluid>) -> Option<FluidParams> {
     )
 }
 
-/// `[fluid] coupling`, the multiblob method by default. The interface method is far more
-/// accurate (docs/hydrodynamics.md §11); it was left to the scene because its constraint
-/// solve stalled for particles of 3.4 cells radius and cost 7.6x the multiblob's per
-/// evaluation on inputs/examples/chains_256.toml. With `sharp::control_count` and the faster
-/// geometry it converges there in 15 and 21 iterations and costs 0.86–0.98x (§11, *Small
-/// particles*); switching the default is a change of its own.
+/// `[fluid] coupling`, the interface method by default: second order against body-fitted
+/// references where the multiblob method stalls at 1e-4 … 1e-3 (docs/hydrodynamics.md §10,
+/// §11), as fast per evaluation on the scenes measured (0.86–1.01x), and distributed by
+/// control point and body like the multiblob one. The multiblob method stays, as the paper's.
 fn coupling(f: Option<&RawFluid>) -> HydroMethod {
     match f.and_then(|f| f.coupling) {
-        Some(RawCoupling::Interface) => HydroMethod::Interface,
-        Some(RawCoupling::Multiblob) | None => HydroMethod::Multiblob,
+        Some(RawCoupling::Interface) | None => HydroMethod::Interface,
+        Some(RawCoupling::Multiblob) => HydroMethod::Multiblob,
     }
 }
 

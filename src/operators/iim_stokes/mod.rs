@@ -30,4 +30,6 @@ pub mod spectral;
 pub use controls::{ArcControls, ArcLength};
 pub use fit::{ComponentFit, VelocityFit};
 pub use jumps::{interface_quantities, LocalFrame, NQ};
-pub use rows::{add_corrections, row_terms, Component, MacRegions, RowError, RowTerm};
+pub use rows::{
+    add_corrections, near_columns, row_terms, Component, MacRegions, RowError, RowTerm,
+};

@@ -137,11 +137,25 @@ fn stencil(row: Component, i: isize, j: isize, ny: isize) -> Vec<(Component, isi
     t
 }
 
-/// The crossed terms of every row in the owned columns `owned`.
+/// The columns (unwrapped, inclusive) whose rows a body's boundary can cross: its bounding
+/// box and two cells.
+pub fn near_columns(grid: &Grid, body: &Body) -> (isize, isize) {
+    let (c, r) = (
+        body.pose.center,
+        body.shape.bounding_radius() / grid.h + 2.0,
+    );
+    (
+        (c[0] / grid.h - r).floor() as isize,
+        (c[0] / grid.h + r).ceil() as isize,
+    )
+}
+
+/// The crossed terms of every row in the owned columns `owned` (`controls[k]`: body k's
+/// control points, needed for every body within two cells of an owned row).
 pub fn row_terms(
     grid: &Grid,
     bodies: &[impl AsRef<Body>],
-    controls: &[ArcControls],
+    controls: &[Option<ArcControls>],
     regions: &MacRegions,
     owned: std::ops::Range<usize>,
 ) -> Result<Vec<RowTerm>, RowError> {
@@ -156,10 +170,7 @@ pub fn row_terms(
             ((c[1] / h - r).floor() as isize).max(0),
             ((c[1] / h + r).ceil() as isize).min(ny),
         );
-        let (i0, i1) = (
-            (c[0] / h - r).floor() as isize,
-            (c[0] / h + r).ceil() as isize,
-        );
+        let (i0, i1) = near_columns(grid, p);
         for i in i0..=i1 {
             let col = i.rem_euclid(grid.nx as isize) as usize;
             if owned.contains(&col) {
@@ -206,7 +217,10 @@ pub fn row_terms(
                         row,
                         cell: (i, j),
                         body: k,
-                        weights: controls[k].weights(t),
+                        weights: controls[k]
+                            .as_ref()
+                            .expect("the control points of a body next to an owned row")
+                            .weights(t),
                         alpha: jump.map(|x| coef * sign * x),
                     });
                 }
@@ -236,21 +250,23 @@ pub fn crossing(grid: &Grid, p: &Body, xr: Vec2, xt: Vec2) -> (LocalFrame, f64, 
     (frame, t, [xt[0] - on[0] / h, xt[1] - on[1] / h])
 }
 
-/// Adds `C` to the right-hand sides `(fu, fv, g)` (owned points), given each body's
-/// interface quantities `q[k][q]` at its control points; returns each body's corrections of
-/// the u-, v-momentum and continuity rows summed per owned column
-/// (`[(column − first) 3 nb + 3 body + row kind]`, flat).
+/// Adds `C` to the right-hand sides `(fu, fv, g)` (owned points), given the interface
+/// quantities `q[k][q]` at the control points of each body a term refers to; returns the
+/// corrections of the u-, v-momentum and continuity rows summed per slot, `slot[t]` being the
+/// slot of term t (3 per slot, flat; the caller's slots are per body and column, so that the
+/// sums can be added over the ranks in column order).
 pub fn add_corrections(
     terms: &[RowTerm],
+    slot: &[usize],
+    slots: usize,
     q: &[[Vec<f64>; NQ]],
     fu: &mut decomposition::Field,
     fv: &mut decomposition::Field,
     g: &mut decomposition::Field,
 ) -> Vec<f64> {
-    let nb = q.len();
-    let first = g.owned_x().start as isize;
-    let mut totals = vec![0.0; g.owned_x().len() * nb * 3];
-    for t in terms {
+    assert_eq!(slot.len(), terms.len(), "one slot per term");
+    let mut totals = vec![0.0; 3 * slots];
+    for (t, &s) in terms.iter().zip(slot) {
         let qk = &q[t.body];
         let mut c = 0.0;
         for (a, qq) in t.alpha.iter().zip(qk) {
@@ -264,7 +280,7 @@ pub fn add_corrections(
             Component::V => (&mut *fv, 1),
             Component::P => (&mut *g, 2),
         };
-        totals[((t.cell.0 - first) as usize * nb + t.body) * 3 + kind] += c;
+        totals[3 * s + kind] += c;
         f[t.cell] += c;
     }
     totals

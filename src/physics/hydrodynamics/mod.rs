@@ -118,8 +118,7 @@ pub struct HydroOptions {
     pub stokes_rtol: f64,
     pub max_iterations: usize,
     /// GMRES restart length of the constraint solve (basis vectors of two numbers per
-    /// marker and three per body: distributed by owner in the multiblob coupling, replicated
-    /// on every rank in the interface coupling).
+    /// marker or control point and three per body, distributed by owner).
     pub restart: usize,
     /// Preconditioner Stokeslet blob size and log cut-off, grid cells.
     pub blob: BlobModel,
@@ -180,12 +179,8 @@ pub struct HydroSolver {
     fluid: FluidParams,
     pub options: HydroOptions,
     stokes: StokesSolver,
-    /// Interface coupling: last solution `(λ, Y)` times its force scale (so a new scale can
-    /// reuse it), replicated.
-    warm: Vec<f64>,
-    /// Control points of the last solution: `warm` holds 2 per point, then 3 per body.
-    warm_markers: usize,
-    /// Multiblob coupling: the warm start, held by the bodies' owners.
+    /// The warm start, held by the bodies' owners (either coupling: markers or control
+    /// points).
     blob_warm: BlobWarm,
     /// Flow state and spread forces of the last Stokes solve (work space).
     work: Option<(StokesVec, Field, Field)>,
@@ -231,8 +226,6 @@ impl HydroSolver {
             fluid: *fluid,
             options,
             stokes,
-            warm: Vec::new(),
-            warm_markers: 0,
             blob_warm: BlobWarm::Cold,
             work: None,
         })
@@ -248,25 +241,13 @@ impl HydroSolver {
     /// values, every body's values); `None` before the first solve. Save it in a checkpoint
     /// so that a restarted run continues bitwise. Collective.
     pub fn warm_start(&self, comm: &Comm) -> Option<SavedWarmStart> {
-        if self.options.method == HydroMethod::Multiblob {
-            return self.blob_warm.saved(comm);
-        }
-        // A solve that failed took the warm start and left none.
-        let (markers, bodies) = self
-            .warm
-            .split_at((2 * self.warm_markers).min(self.warm.len()));
-        if bodies.is_empty() {
-            return None;
-        }
-        Some(SavedWarmStart::replicated(comm, markers, bodies))
+        self.blob_warm.saved(comm)
     }
 
     /// Restores a saved [`HydroSolver::warm_start`] (`markers`: every marker's 2 values, by
     /// global id; a length that does not match the next solve's markers is ignored: that
     /// solve starts cold).
     pub fn set_warm_start(&mut self, markers: &[f64], bodies: &[f64]) {
-        self.warm_markers = markers.len() / 2;
-        self.warm = [markers, bodies].concat();
         self.blob_warm = if bodies.is_empty() {
             BlobWarm::Cold
         } else {
@@ -389,7 +370,9 @@ impl HydroSolver {
         } = scaling::scale_over(comm, loads, h, mu, flat.as_deref());
         let pre = layout.preconditioner(comm, self.options.blob)?;
         let params = self.krylov_params();
-        let warm = self.blob_warm.take(comm, &local);
+        let warm = self
+            .blob_warm
+            .take(comm, layout, &local.counts, &local.owners);
         let tight = self.options.stokes_rtol;
         let (lambda, y, report) = if fs > 0.0 {
             let mut x = match warm {
@@ -425,50 +408,25 @@ impl HydroSolver {
         // The flow of the converged forces, and the rigidity check on it.
         let (vel, beta) = self.stokes_response(comm, cloud, &lambda, tight, &mut stokes_its);
         let rigid = layout.rigid_velocities(&y);
-        let (mut err, mut speed) = (0.0f64, 0.0f64);
-        for (m, (v, r)) in vel.iter().zip(&rigid).enumerate() {
-            let f = [
-                v[0] + w.get(2 * m).unwrap_or(&0.0),
-                v[1] + w.get(2 * m + 1).unwrap_or(&0.0),
-            ];
-            err = err.max((f[0] - r[0]).hypot(f[1] - r[1]));
-            speed = speed.max(r[0].hypot(r[1]));
+        let mut fluid: Vec<f64> = vel.iter().flat_map(|v| [v[0], v[1]]).collect();
+        for (f, b) in fluid.iter_mut().zip(&w) {
+            *f += b;
         }
-        let (err, speed) = (comm.max(err), comm.max(speed));
-        let owner_lambda = layout.gather(comm, &lambda, 2);
+        let rigidity_error = rigidity_error(comm, &fluid, &rigid);
         let state = self.work.as_ref().expect("solved").0.clone();
         let (mut sol, _) = Outcome {
-            x: [lambda, y.clone()].concat(),
+            x: [lambda.clone(), y.clone()].concat(),
             markers: nm,
             report,
             stokes_iterations: stokes_its,
             state,
             beta,
             background: background.as_ref().map(|(f, _, g)| (f, *g)),
-            fluid: Vec::new(),
-            rigid: Vec::new(),
+            rigidity_error,
         }
         .finish(h, mu, fs, t0);
         sol.markers = local.counts.iter().sum();
-        sol.rigidity_error = if speed > 0.0 { err / speed } else { err };
-        let mut at = 0;
-        let lambda = layout
-            .owned_bodies()
-            .map(|(k, _, n)| {
-                let v = owner_lambda[at..at + 2 * n]
-                    .iter()
-                    .map(|v| v * fs)
-                    .collect();
-                at += 2 * n;
-                (k, v)
-            })
-            .collect();
-        self.blob_warm = BlobWarm::Owned {
-            lambda,
-            counts: local.counts,
-            owners: local.owners,
-            bodies: y.iter().map(|v| v * fs).collect(),
-        };
+        self.blob_warm = BlobWarm::owned(comm, layout, &lambda, &y, fs, local.counts, local.owners);
         Ok(sol)
     }
 
@@ -516,6 +474,22 @@ pub struct Drive<'a> {
     pub shift: f64,
     pub fu: &'a Field,
     pub fv: &'a Field,
+}
+
+/// Largest |fluid − rigid velocity| at a marker or control point over the largest rigid
+/// speed (`fluid` 2 per point, this rank's points). Collective.
+fn rigidity_error(comm: &Comm, fluid: &[f64], rigid: &[Vec2]) -> f64 {
+    let (mut err, mut speed) = (0.0f64, 0.0f64);
+    for (f, r) in fluid.chunks_exact(2).zip(rigid) {
+        err = err.max((f[0] - r[0]).hypot(f[1] - r[1]));
+        speed = speed.max(r[0].hypot(r[1]));
+    }
+    let (err, speed) = (comm.max(err), comm.max(speed));
+    if speed > 0.0 {
+        err / speed
+    } else {
+        err
+    }
 }
 
 /// One rigid-body velocity solve (builds a solver; keep a [`HydroSolver`] to warm-start).

@@ -19,13 +19,8 @@ pub(super) struct Scaled {
     pub background: Vec<f64>,
 }
 
-/// Scales `loads` and the background marker velocities (m/s, 2 per marker).
-pub(super) fn scale(loads: &[(Vec2, f64)], h: f64, mu: f64, background: Option<&[f64]>) -> Scaled {
-    scale_with(loads, h, mu, background, max_abs(background))
-}
-
-/// [`scale`] for background velocities distributed over the ranks (each rank its markers'):
-/// the velocity scale is their largest magnitude on any rank. Collective.
+/// Scales `loads` and the background velocities (m/s, 2 per marker or control point, each
+/// rank its own): the velocity scale is their largest magnitude on any rank. Collective.
 pub(super) fn scale_over(
     comm: &Comm,
     loads: &[(Vec2, f64)],
@@ -85,20 +80,14 @@ pub(super) struct Outcome<'a> {
     pub beta: f64,
     /// The flow of the body force alone (m/s, Pa) and its mean pressure gradient (Pa/m).
     pub background: Option<(&'a StokesVec, f64)>,
-    /// Fluid and rigid velocities at the markers (scaled, 2 per marker / one per marker).
-    pub fluid: Vec<f64>,
-    pub rigid: Vec<Vec2>,
+    /// Largest |fluid − rigid velocity| at a marker over the largest rigid marker speed.
+    pub rigidity_error: f64,
 }
 
 impl Outcome<'_> {
     /// The solution in SI units, and the warm start `x F_s` of the next solve.
     pub fn finish(self, h: f64, mu: f64, fs: f64, t0: Instant) -> (RigidSolution, Vec<f64>) {
         let mut state = self.state;
-        let (mut err, mut speed) = (0.0f64, 0.0f64);
-        for (a, b) in self.fluid.chunks_exact(2).zip(&self.rigid) {
-            err = err.max((a[0] - b[0]).hypot(a[1] - b[1]));
-            speed = speed.max(b[0].hypot(b[1]));
-        }
         let (uv, pv) = (fs / mu, fs / h);
         for f in [&mut state.u, &mut state.v] {
             f.raw_mut().iter_mut().for_each(|x| *x *= uv);
@@ -131,7 +120,7 @@ impl Outcome<'_> {
             stokes_iterations: self.stokes_iterations,
             residual: report.residual / report.rhs_norm.max(f64::MIN_POSITIVE),
             converged: report.converged,
-            rigidity_error: if speed > 0.0 { err / speed } else { err },
+            rigidity_error: self.rigidity_error,
             mean_pressure_gradient,
             markers: self.markers,
             wall_time: t0.elapsed().as_secs_f64(),

@@ -7,7 +7,7 @@
 //! old owner sends the new one its λ. Both know it from the replicated old and new owners, so
 //! the handover works for any displacement (no neighbour limit) and needs no count exchange.
 
-use super::markers::LocalMarkers;
+use crate::solvers::rigid::distributed::MarkerLayout;
 use decomposition::Comm;
 
 /// See the module documentation.
@@ -76,17 +76,25 @@ impl SavedWarmStart {
 impl BlobWarm {
     /// λ (times the force scale) of the bodies this rank owns in `now`, in owner order, and
     /// every body's Y; `None` for a cold start. Collective.
-    pub fn take(&mut self, comm: &Comm, now: &LocalMarkers) -> Option<(Vec<f64>, Vec<f64>)> {
-        let nb = now.counts.len();
-        let owned: Vec<(usize, usize, usize)> = now.layout.owned_bodies().collect();
+    /// `layout`, `counts` (markers of every body) and `owners` (every body's owner): the
+    /// solve about to start.
+    pub fn take(
+        &mut self,
+        comm: &Comm,
+        layout: &MarkerLayout,
+        counts: &[usize],
+        owners: &[usize],
+    ) -> Option<(Vec<f64>, Vec<f64>)> {
+        let nb = counts.len();
+        let owned: Vec<(usize, usize, usize)> = layout.owned_bodies().collect();
         match std::mem::take(self) {
             BlobWarm::Cold => None,
             BlobWarm::Global { lambda, bodies } => {
-                let total: usize = now.counts.iter().sum();
+                let total: usize = counts.iter().sum();
                 if lambda.len() != 2 * total || bodies.len() != 3 * nb {
                     return None;
                 }
-                let mut out = Vec::with_capacity(2 * now.layout.owner_markers());
+                let mut out = Vec::with_capacity(2 * layout.owner_markers());
                 for (_, first, n) in owned {
                     out.extend_from_slice(&lambda[2 * first..2 * (first + n)]);
                 }
@@ -94,18 +102,48 @@ impl BlobWarm {
             }
             BlobWarm::Owned {
                 lambda,
-                counts,
-                owners,
+                counts: old_counts,
+                owners: old_owners,
                 bodies,
             } => {
-                if counts != now.counts {
+                if old_counts != counts {
                     return None;
                 }
-                Some((
-                    handover(comm, lambda, &counts, &owners, &now.owners),
-                    bodies,
-                ))
+                Some((handover(comm, lambda, counts, &old_owners, owners), bodies))
             }
+        }
+    }
+
+    /// The state after a solve: `lambda` this rank's part (2 per marker it holds, scaled),
+    /// `y` every body's values (scaled), `fs` the force scale. Collective (the holders send
+    /// each body's λ to its owner).
+    pub fn owned(
+        comm: &Comm,
+        layout: &MarkerLayout,
+        lambda: &[f64],
+        y: &[f64],
+        fs: f64,
+        counts: Vec<usize>,
+        owners: Vec<usize>,
+    ) -> Self {
+        let owner_lambda = layout.gather(comm, lambda, 2);
+        let mut at = 0;
+        let lambda = layout
+            .owned_bodies()
+            .map(|(k, _, n)| {
+                let v = owner_lambda[at..at + 2 * n]
+                    .iter()
+                    .map(|v| v * fs)
+                    .collect();
+                at += 2 * n;
+                (k, v)
+            })
+            .collect();
+        BlobWarm::Owned {
+            lambda,
+            counts,
+            owners,
+            bodies: y.iter().map(|v| v * fs).collect(),
         }
     }
 

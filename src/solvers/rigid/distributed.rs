@@ -122,6 +122,11 @@ impl MarkerLayout {
         }
     }
 
+    /// The rings this rank holds, by body index.
+    pub fn rings(&self) -> &[BodyRing] {
+        &self.rings
+    }
+
     /// Markers this rank owns.
     pub fn markers(&self) -> usize {
         self.owned.len()

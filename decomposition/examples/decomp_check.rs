@@ -410,6 +410,33 @@ fn main() {
     if (me == root && all != want) || (me != root && !all.is_empty()) || sent != want_sent {
         failures.push(format!("gather to {root}: {all:?}, {sent} bytes sent"));
     }
+    // Scatter from the last rank: rank r receives r + 2 values, overlapping blocks of one
+    // sequence (as windows of a field with ghosts).
+    let (blocks, counts): (Vec<f64>, Vec<usize>) = if me == root {
+        (
+            (0..p)
+                .flat_map(|r| (r..2 * r + 2).map(|k| k as f64))
+                .collect(),
+            (0..p).map(|r| r + 2).collect(),
+        )
+    } else {
+        (Vec::new(), Vec::new())
+    };
+    let before = comm.times();
+    let mine = comm.scatter_f64_from(root, &blocks, &counts);
+    let sent = comm.times().since(&before).bytes_sent;
+    let want: Vec<f64> = (me..2 * me + 2).map(|k| k as f64).collect();
+    let want_sent = if me == root && p > 1 {
+        8 * (0..p)
+            .filter(|&r| r != root)
+            .map(|r| r as u64 + 2)
+            .sum::<u64>()
+    } else {
+        0
+    };
+    if mine != want || sent != want_sent {
+        failures.push(format!("scatter from {root}: {mine:?}, {sent} bytes sent"));
+    }
     let bytes = comm.gather_bytes_to(0, &[me as u8; 3]);
     let want: Vec<u8> = (0..p).flat_map(|r| [r as u8; 3]).collect();
     if (me == 0 && bytes != want) || (me != 0 && !bytes.is_empty()) {

@@ -242,7 +242,9 @@ impl Electric {
             .iter()
             .map(|p| symmetric_count(p.body.shape.perimeter() / h, 16) as f64)
             .sum();
-        // The coarsest multigrid level is factorised densely, on every rank.
+        // The coarsest multigrid level is factorised densely on rank 0 (the agglomeration
+        // rank, `Multigrid`); the estimate is the largest rank's, so it counts it beside the
+        // largest slab, whichever rank holds that.
         let (cx, cy) = coarsest(z.nx, z.ny);
         let coarse = ((cx * cy) as f64).powi(2) * F64;
         let rtol = scene.solver.electric_tolerance * 1e-2;

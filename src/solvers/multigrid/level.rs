@@ -30,19 +30,53 @@ pub struct Level {
     pub nx: usize,
     pub ny: usize,
     pub h: f64,
-    /// Every rank holds the whole level (coarse levels gathered).
-    pub replicated: bool,
     pub y_bc: YBoundary,
+}
+
+/// Values of a coarse level that a prolongation reads, by global cell index: a slab field
+/// (its halo filled) or a [`Window`].
+pub trait CoarseValues {
+    fn at(&self, i: isize, j: isize) -> f64;
+}
+
+impl CoarseValues for Field {
+    #[inline(always)]
+    fn at(&self, i: isize, j: isize) -> f64 {
+        self[(i, j)]
+    }
+}
+
+/// Whole columns `x0..x0 + values.len() / ny` of a level, x-major: the part of an
+/// agglomerated level's correction that one rank's prolongation reads.
+#[derive(Debug, Clone)]
+pub struct Window {
+    pub x0: usize,
+    pub ny: usize,
+    pub values: Vec<f64>,
+}
+
+impl CoarseValues for Window {
+    #[inline(always)]
+    fn at(&self, i: isize, j: isize) -> f64 {
+        self.values[(i as usize - self.x0) * self.ny + j as usize]
+    }
+}
+
+/// The coarse columns that prolongation onto the fine columns `fine` reads (the coarse level
+/// has `nx_c` columns): fine column i reads coarse columns `(i - 1) div 2 ..= (i + 1) div 2`,
+/// within the level.
+pub fn prolongation_reads(fine: Range<usize>, nx_c: usize) -> Range<usize> {
+    if fine.is_empty() {
+        return 0..0;
+    }
+    fine.start.saturating_sub(1) / 2..(fine.end / 2 + 1).min(nx_c)
 }
 
 impl Level {
     /// Coefficient that a missing neighbour across a boundary face adds to the diagonal.
     #[inline]
     fn y_reflect(&self) -> f64 {
-        match self.y_bc {
-            YBoundary::Neumann => 1.0,
-            YBoundary::Dirichlet => -1.0,
-        }
+        self.extent().y_reflect()
     }
 
     /// Sum of the existing neighbours and the diagonal coefficient of cell `(i, j)`.
@@ -174,9 +208,42 @@ impl Level {
         out
     }
 
+    /// The level's size and y-boundary.
+    pub fn extent(&self) -> Extent {
+        Extent {
+            nx: self.nx,
+            ny: self.ny,
+            y_bc: self.y_bc,
+        }
+    }
+
+    /// `fine += P coarse` (bilinear): [`Extent::prolong_add`] of this (coarse) level.
+    pub fn prolong_add(&self, coarse: &impl CoarseValues, fine: &mut Field, ny_f: usize) {
+        self.extent().prolong_add(coarse, fine, ny_f);
+    }
+}
+
+/// A level's size and y-boundary: all that prolongation from it needs, so that a rank can
+/// prolong a correction of a level it does not hold (an agglomerated level).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Extent {
+    pub nx: usize,
+    pub ny: usize,
+    pub y_bc: YBoundary,
+}
+
+impl Extent {
+    #[inline]
+    fn y_reflect(&self) -> f64 {
+        match self.y_bc {
+            YBoundary::Neumann => 1.0,
+            YBoundary::Dirichlet => -1.0,
+        }
+    }
+
     /// Coarse value at `(ic, jc)` with boundary reflection for one cell outside the level.
     #[inline(always)]
-    fn coarse_value(&self, c: &Field, ic: isize, jc: isize) -> f64 {
+    fn coarse_value(&self, c: &impl CoarseValues, ic: isize, jc: isize) -> f64 {
         let (nx, ny) = (self.nx as isize, self.ny as isize);
         let mut sign = 1.0;
         let mut i = ic;
@@ -192,12 +259,13 @@ impl Level {
             j = j.clamp(0, ny - 1);
             sign *= self.y_reflect();
         }
-        sign * c[(i, j)]
+        sign * c.at(i, j)
     }
 
     /// `fine += P coarse` (bilinear) on the fine field's owned cells; `self` is the coarse
-    /// level and `coarse` must hold every coarse cell the owned fine cells touch.
-    pub fn prolong_add(&self, coarse: &Field, fine: &mut Field, ny_f: usize) {
+    /// level and `coarse` must hold every coarse cell the owned fine cells touch
+    /// ([`prolongation_reads`]).
+    pub fn prolong_add(&self, coarse: &impl CoarseValues, fine: &mut Field, ny_f: usize) {
         for i in fine.owned_x() {
             let i = i as isize;
             let ic = i.div_euclid(2);

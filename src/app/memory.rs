@@ -246,8 +246,9 @@ impl Electric {
         // The coarsest multigrid level is factorised densely on rank 0 (the agglomeration
         // rank, `Multigrid`); the estimate is the largest rank's, so it counts it beside the
         // largest slab, whichever rank holds that.
+        // faer's partial-pivoting LU keeps L and U apart: two n x n matrices.
         let (cx, cy) = coarsest(z.nx, z.ny);
-        let coarse = ((cx * cy) as f64).powi(2) * F64;
+        let coarse = 2.0 * ((cx * cy) as f64).powi(2) * F64;
         let rtol = scene.solver.electric_tolerance * 1e-2;
         let tight = poisson_iterations(rtol);
         let loose = poisson_iterations(LOOSEST_POISSON_RTOL.max(rtol));

@@ -37,6 +37,9 @@ pub struct VelocitiesReport {
     pub rigidity_error: f64,
     pub mean_pressure_gradient: f64,
     pub wall_time_seconds: f64,
+    /// Bytes each rank sent during the evaluation (set-up excluded), by rank: halo
+    /// exchanges, transposes, owner exchanges and reductions (decomposition's counters).
+    pub evaluation_bytes_sent: Vec<u64>,
 }
 
 /// The table `depsim velocities` prints without `--json`: the grid and solves, then a row
@@ -80,7 +83,10 @@ pub fn velocities(scene: &Scene, comm: &Comm) -> Result<VelocitiesReport, Error>
     let slab = slab_grid(scene, comm)?;
     let mut model = coupled_model(scene, comm, &slab)?;
     let states: Vec<BodyState> = model.states();
+    let before = comm.times();
     let evals = model.evaluate(0.0, &states)?;
+    let sent = comm.times().since(&before).bytes_sent;
+    let evaluation_bytes_sent = comm.all_gather_u64(&[sent]);
     let re = reynolds_number(scene, &evals);
     let (choice, mut fluid_model) = FluidChoice::decide(scene.fluid.model, re);
     if choice == FluidChoice::NavierStokes {
@@ -114,5 +120,6 @@ pub fn velocities(scene: &Scene, comm: &Comm) -> Result<VelocitiesReport, Error>
         rigidity_error: hy.rigidity_error,
         mean_pressure_gradient: hy.mean_pressure_gradient,
         wall_time_seconds: t0.elapsed().as_secs_f64(),
+        evaluation_bytes_sent,
     })
 }

@@ -2,20 +2,26 @@
 //! r = 4.5 µm, both σ = 1e-5 S/m, fluid 1e-4 S/m, 150 µm box, −0.5/+0.5 V, centres 21.25 µm
 //! apart along 45° about the box centre), or a dissimilar ellipse + circle pair.
 //!
-//! `electric_scene [CELLS] [2c|ellipse]` prints the JSON force report and, per particle,
-//! the bit patterns of force and torque (for the 1 vs N ranks comparison), and per rank the
-//! bytes it sent: `traffic RANK RESIDUAL_BYTES RESIDUALS EXPAND_BYTES EXPANSIONS FORCE_BYTES
+//! `electric_scene [CELLS] [2c|ellipse|halves|row]` prints the JSON force report and, per
+//! particle, the bit patterns of force and torque (for the 1 vs N ranks comparison), per rank
+//! the particles whose curve data it holds, `held RANK FIRST_COLUMN END_COLUMN PARTICLES
+//! CONTROL_POINTS` (its slab's columns, [`InterfaceGeometry::held`]), and per rank the bytes
+//! it sent: `traffic RANK RESIDUAL_BYTES RESIDUALS EXPAND_BYTES EXPANSIONS FORCE_BYTES
 //! SOLVE_BYTES` (the particles' part,
 //! [`depsim::physics::electrostatics::InterfaceTraffic`]: interface residuals and jump
 //! expansions with how often each ran; the force sums; everything the solve sent).
 //! `ELECTRIC_RADII=a,b` (µm) changes the two radii; `ELECTRIC_MOVE=dx` (µm) reports instead a
-//! second, warm-started solve after every particle moved by dx along x.
+//! second, warm-started solve after every particle moved by dx along x. The `row` scene is
+//! `ELECTRIC_ROW` (default 8) particles of radius a (alternately σ 1e-5 and 1e-3 S/m) evenly
+//! spaced along the horizontal centre line.
 
 use decomposition::Environment;
+use decomposition::Stagger;
 use depsim::geometry::{Circle, Ellipse, Pose, Shape};
 use depsim::grid::{Grid, SlabGrid};
+use depsim::physics::electrostatics::geometry::InterfaceGeometry;
 use depsim::physics::electrostatics::{
-    solve_forces, ElectricOptions, ElectricSolver, ForcesReport,
+    solve_forces, ElectricOptions, ElectricSolver, ForcesReport, GHOST,
 };
 use depsim::physics::{ElectricParams, FluidParams, Particle};
 use std::sync::Arc;
@@ -66,6 +72,18 @@ fn main() {
             ),
             part(Arc::new(Circle::new(radii[1] * um)), c, 0.0, 1e-5),
         ],
+        "row" => {
+            let n: usize = std::env::var("ELECTRIC_ROW")
+                .map(|v| v.parse().expect("ELECTRIC_ROW"))
+                .unwrap_or(8);
+            (0..n)
+                .map(|k| {
+                    let x = (k as f64 + 0.5) * w / n as f64;
+                    let sigma = if k % 2 == 0 { 1e-5 } else { 1e-3 };
+                    part(Arc::new(Circle::new(radii[0] * um)), [x, c[1]], 0.0, sigma)
+                })
+                .collect()
+        }
         "ellipse" => vec![
             part(Arc::new(Ellipse::new(9.0 * um, 4.5 * um)), c1, 0.3, 1e-3),
             part(Arc::new(Circle::new(4.5 * um)), c2, 0.0, 1e-5),
@@ -92,6 +110,24 @@ fn main() {
     if let Ok(v) = std::env::var("ELECTRIC_CONTROL_SPACING") {
         opts.control_spacing = v.parse().expect("ELECTRIC_CONTROL_SPACING");
     }
+    // The particles whose curve data this rank holds in the (first) solve's geometry.
+    let layout = slab
+        .layout(Stagger::Cell, GHOST, false)
+        .expect("electric layout");
+    let geo = InterfaceGeometry::new(comm, &slab, &layout, &particles, opts.control_spacing)
+        .expect("interface geometry");
+    let own = layout.owned_x();
+    let (held_particles, held_controls) = geo.held();
+    let held = comm.gather_u64_to(
+        0,
+        &[
+            own.start as u64,
+            own.end as u64,
+            held_particles as u64,
+            held_controls as u64,
+        ],
+    );
+    drop(geo);
     comm.reset_times();
     let sol = match std::env::var("ELECTRIC_MOVE") {
         // A warm-started second solve after every particle moved by dx (µm) along x.
@@ -144,6 +180,9 @@ fn main() {
             );
         }
         println!("bits phi {:016x}", phi_sum.to_bits());
+        for (r, h) in held.chunks_exact(4).enumerate() {
+            println!("held {r} {} {} {} {}", h[0], h[1], h[2], h[3]);
+        }
         for (r, t) in traffic.chunks_exact(6).enumerate() {
             let t: Vec<String> = t.iter().map(|v| v.to_string()).collect();
             println!("traffic {r} {}", t.join(" "));

@@ -98,7 +98,7 @@ fn interface_measures(
     let (qs, dq) = geo.per_particle(q);
     let (mut ej, mut es) = (0.0f64, 0.0f64);
     for f in &geo.fits {
-        let jd = geo.controls[0].at_control(f.index, &qs[0], &dq[0]);
+        let jd = geo.control(0).at_control(f.index, &qs[0], &dq[0]);
         let e = ex.e_fluid(jd.x);
         let g = f.fit.eval(u, jd.q, jd.dq_ds);
         ej = ej.max((g[1] + e[0]).hypot(g[2] + e[1]));

@@ -113,7 +113,7 @@ fn dipole_factor(sol: &PotentialSolution, c: f64, a: f64, e0: f64) -> Complex64 
     let im = sol.imaginary.as_ref().expect("an AC solve");
     let mut sum = Complex64::new(0.0, 0.0);
     for (i, f) in geo.fits.iter().enumerate() {
-        let mk = &geo.controls[f.particle].markers.markers[f.index];
+        let mk = &geo.control(f.particle).markers.markers[f.index];
         sum += Complex64::new(sol.q[i], im.q[i]) * mk.weight * (mk.x[0] - c);
     }
     -sum / (std::f64::consts::TAU * e0 * a * a)

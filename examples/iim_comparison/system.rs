@@ -262,7 +262,7 @@ fn interface_residual(
     let mut gn = vec![0.0; geo.len()];
     for f in &geo.fits {
         let (k, m) = (f.particle, f.index);
-        let jd = geo.controls[k].at_control(m, &qs[k], &dq[k]);
+        let jd = geo.control(k).at_control(m, &qs[k], &dq[k]);
         let g = f.fit.eval(u, jd.q, jd.dq_ds);
         let n = g[1] * jd.normal[0] + g[2] * jd.normal[1];
         let sk = particles[k].conductivity;
@@ -270,7 +270,8 @@ fn interface_residual(
         r[i] = (sigma_f * n - sk * (n - jd.q)) / (0.5 * (sigma_f + sk));
         gn[i] = n;
     }
-    for (k, c) in geo.controls.iter().enumerate() {
+    for k in 0..geo.offsets.len() - 1 {
+        let c = geo.control(k);
         let range = geo.offsets[k]..geo.offsets[k + 1];
         let (mut wsum, mut rmean, mut flux) = (0.0, 0.0, 0.0);
         for (m, i) in range.clone().enumerate() {

@@ -31,6 +31,7 @@
 
 use crate::dynamics::stepper::{BodyState, Evaluation};
 use crate::geometry::symmetric_count;
+use crate::physics::electrostatics::geometry::READ_MARGIN;
 use crate::physics::electrostatics::mst::MarkerRecord;
 use crate::physics::electrostatics::GHOST as ELECTRIC_GHOST;
 use crate::physics::hydrodynamics::sharp::{control_count, MIN_CONTROLS};
@@ -86,7 +87,7 @@ fn poisson_iterations(rtol: f64) -> f64 {
 }
 
 /// Bytes of a control point's curve data (`ControlPoints`: parameter, position, normal,
-/// weight, speed, curvature), held on every rank.
+/// weight, speed, curvature), held on the ranks that read its particle.
 const CONTROL_CURVE_BYTES: f64 = 8.0 * F64;
 
 /// Bytes of an owned control point's interface data, beyond its Krylov entries
@@ -237,12 +238,17 @@ impl Electric {
         let h = scene.grid.h;
         // Control points, one per cell of boundary (`control_spacing` 1), and this slab's
         // share of them: their fits, crossings, jumps and marker records live with the slab
-        // that holds them (taken as evenly spread); the curve data is on every rank.
-        let controls: f64 = scene
-            .particles
-            .iter()
-            .map(|p| symmetric_count(p.body.shape.perimeter() / h, 16) as f64)
-            .sum();
+        // that holds them (taken as evenly spread). A particle's curve data is on the ranks
+        // that read it: those its bounding box widened by `READ_MARGIN` cells reaches
+        // (`electrostatics::geometry`), for a particle placed at random the share
+        // (columns + 2 (R/h + margin)) / nx of the slabs, at most 1.
+        let (mut controls, mut curves) = (0.0, 0.0);
+        for p in &scene.particles {
+            let n = symmetric_count(p.body.shape.perimeter() / h, 16) as f64;
+            let reach = z.columns as f64 + 2.0 * (p.body.shape.bounding_radius() / h + READ_MARGIN);
+            controls += n;
+            curves += n * (reach / z.nx as f64).min(1.0);
+        }
         // The coarsest multigrid level is factorised densely on rank 0 (the agglomeration
         // rank, `Multigrid`); the estimate is the largest rank's, so it counts it beside the
         // largest slab, whichever rank holds that.
@@ -301,8 +307,11 @@ impl Electric {
         ));
         let owned = controls * z.slab_share;
         solve.push(term(
-            format!("interface geometry: {owned:.0} of {controls} control points"),
-            owned * control_point_bytes() + controls * CONTROL_CURVE_BYTES,
+            format!(
+                "interface geometry: {owned:.0} of {controls} control points, the curves of \
+                 {curves:.0}"
+            ),
+            owned * control_point_bytes() + curves * CONTROL_CURVE_BYTES,
         ));
         // Interface GMRES: Arnoldi vectors of this slab's jumps and the Hessenberg.
         solve.push(term(

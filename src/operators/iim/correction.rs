@@ -133,18 +133,22 @@ impl Crossings {
         Self { list }
     }
 
-    /// Adds `C(q)` to `rhs` (owned cells); `q[k]` and `dq_dt[k]` are particle k's values.
+    /// Adds `C(q)` to `rhs` (owned cells); `q[k]` and `dq_dt[k]` are particle k's values,
+    /// `controls[k]` its curve (needed for every particle crossing an owned cell).
     pub fn add_correction(
         &self,
         h: f64,
-        controls: &[ControlPoints],
+        controls: &[Option<ControlPoints>],
         q: &[Vec<f64>],
         dq_dt: &[Vec<f64>],
         rhs: &mut Field,
     ) {
         let ih2 = 1.0 / (h * h);
         for c in &self.list {
-            let jd = c.jump_data(&controls[c.particle], &q[c.particle], &dq_dt[c.particle]);
+            let curve = controls[c.particle]
+                .as_ref()
+                .expect("the curve of a particle crossing an owned cell");
+            let jd = c.jump_data(curve, &q[c.particle], &dq_dt[c.particle]);
             rhs[c.cell] += c.sign * jd.jump(c.d) * ih2;
         }
     }

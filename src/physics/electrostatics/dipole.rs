@@ -20,7 +20,7 @@ pub fn jump_moment(comm: &Comm, sol: &PotentialSolution, k: usize, c: Vec2) -> [
     let (mut wx, mut wy) = (vec![], vec![]);
     for f in &geo.fits {
         let (w, x) = if f.particle == k {
-            let mk = &geo.controls[k].markers.markers[f.index];
+            let mk = &geo.control(k).markers.markers[f.index];
             (mk.weight, mk.x)
         } else {
             (0.0, c)

@@ -37,7 +37,7 @@ pub fn electric_field(
     let near_index = |i: isize, j: isize| ((i - owned.start as isize) * ny + j) as usize;
     let mut near = vec![0u8; owned.len() * g.ny];
     for c in &geo.crossings.list {
-        let jd = c.jump_data(&geo.controls[c.particle], &qs[c.particle], &dq[c.particle]);
+        let jd = c.jump_data(geo.control(c.particle), &qs[c.particle], &dq[c.particle]);
         let dir = if c.d[0].abs() > c.d[1].abs() {
             (c.d[0].signum() as isize, 0)
         } else {

@@ -31,11 +31,12 @@ pub struct JumpLayout {
 }
 
 impl JumpLayout {
-    /// `owned`: this rank's control points in global order; `owner(k, m)`: the rank owning
-    /// any control point. Collective.
+    /// `controls`: the curves of the particles this rank reads (those of its control points
+    /// and crossings); `owned`: this rank's control points in global order; `owner(k, m)`:
+    /// the rank owning a control point of a particle this rank reads. Collective.
     pub fn new(
         comm: &Comm,
-        controls: &[ControlPoints],
+        controls: &[Option<ControlPoints>],
         offsets: &[usize],
         crossings: &Crossings,
         owned: Vec<(usize, usize)>,
@@ -43,8 +44,9 @@ impl JumpLayout {
     ) -> Self {
         let me = comm.rank();
         let mut read: Vec<Vec<bool>> = controls.iter().map(|_| Vec::new()).collect();
+        let curve = |k: usize| controls[k].as_ref().expect("a particle this rank reads");
         let mut mark = |k: usize, centre: usize, reach: std::ops::RangeInclusive<isize>| {
-            let n = controls[k].len();
+            let n = curve(k).len();
             if read[k].is_empty() {
                 read[k] = vec![false; n];
             }
@@ -56,7 +58,7 @@ impl JumpLayout {
             mark(k, m, -2..=2);
         }
         for c in &crossings.list {
-            let (nodes, _) = controls[c.particle].lagrange_stencil(c.t);
+            let (nodes, _) = curve(c.particle).lagrange_stencil(c.t);
             for m in nodes {
                 mark(c.particle, m, -2..=2);
             }
@@ -102,11 +104,11 @@ impl JumpLayout {
 
     /// `(q_k, dq_k/dt)` per particle from this rank's owned values and the ghosts: full
     /// length for the particles this rank reads (valid at the points it reads), empty for
-    /// the others. Collective.
+    /// the others. `controls` as in [`JumpLayout::new`]. Collective.
     pub fn expand(
         &self,
         comm: &Comm,
-        controls: &[ControlPoints],
+        controls: &[Option<ControlPoints>],
         q: &[f64],
     ) -> (Vec<Vec<f64>>, Vec<Vec<f64>>) {
         assert_eq!(
@@ -118,7 +120,11 @@ impl JumpLayout {
         let mut qs: Vec<Vec<f64>> = controls
             .iter()
             .zip(&self.touched)
-            .map(|(c, &t)| if t { vec![0.0; c.len()] } else { Vec::new() })
+            .map(|(c, &t)| match (c, t) {
+                (Some(c), true) => vec![0.0; c.len()],
+                (None, true) => panic!("jumps read on a particle this rank does not read"),
+                (_, false) => Vec::new(),
+            })
             .collect();
         for (&(k, m), &v) in self
             .owned
@@ -128,7 +134,11 @@ impl JumpLayout {
         {
             qs[k][m] = v;
         }
-        let dq = qs.iter().zip(controls).map(|(qk, c)| c.dq_dt(qk)).collect();
+        let dq = qs
+            .iter()
+            .zip(controls)
+            .map(|(qk, c)| c.as_ref().map_or_else(Vec::new, |c| c.dq_dt(qk)))
+            .collect();
         (qs, dq)
     }
 }

@@ -90,11 +90,11 @@ pub fn surface_forces(
     let (mut keys, mut bins, mut vals, mut recs) = (vec![], vec![], vec![], vec![]);
     for f in &geo.fits {
         let (k, m) = (f.particle, f.index);
-        let jd = geo.controls[k].at_control(m, &qs[k], &dq[k]);
+        let jd = geo.control(k).at_control(m, &qs[k], &dq[k]);
         let g = f.fit.eval(potential, jd.q, jd.dq_ds);
         let ef = [-g[1], -g[2]];
         let ep = [ef[0] + jd.q * jd.normal[0], ef[1] + jd.q * jd.normal[1]];
-        let mk = &geo.controls[k].markers.markers[m];
+        let mk = &geo.control(k).markers.markers[m];
         let tn = traction(eps, ef, mk.normal);
         let c = particles[k].body.pose.center;
         let r = [mk.x[0] - c[0], mk.x[1] - c[1]];

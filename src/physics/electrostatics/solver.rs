@@ -50,15 +50,36 @@ struct Warm {
 impl Warm {
     /// The jumps moved to the owners of their control points under `geo` (particles move
     /// between solves), in the order of this rank's control points (part after part), with
-    /// the potentials; `None` on every rank if some control point found no jump. Collective.
+    /// the potentials; `None` on every rank if some control point found no jump. Only a rank
+    /// reading a particle can name the owners of its control points: a jump of a particle
+    /// this rank does not read (a restart's block of global indices, or a particle that
+    /// moved away) goes first to the particle's owner (replicated), which reads it, and from
+    /// there to its control point's owner. The values travel unchanged. Collective.
     fn moved_to(self, comm: &Comm, geo: &InterfaceGeometry) -> Option<(Vec<f64>, Vec<Field>)> {
         let parts = self.u.len();
+        let mut relay = false;
         let dest: Vec<usize> = self
             .ids
             .iter()
-            .map(|&id| geo.control_owner(id as usize))
+            .map(|&id| {
+                let id = id as usize;
+                geo.control_owner(id).unwrap_or_else(|| {
+                    relay = true;
+                    geo.owners[geo.particle_of(id)]
+                })
+            })
             .collect();
-        let (ids, vals) = comm.send_to(&self.ids, &self.q, parts, &dest);
+        let (mut ids, mut vals) = comm.send_to(&self.ids, &self.q, parts, &dest);
+        if comm.any(relay) {
+            let dest: Vec<usize> = ids
+                .iter()
+                .map(|&id| {
+                    geo.control_owner(id as usize)
+                        .expect("a particle's owner reads it")
+                })
+                .collect();
+            (ids, vals) = comm.send_to(&ids, &vals, parts, &dest);
+        }
         let owned: Vec<u64> = geo
             .jumps
             .owned()
@@ -370,9 +391,9 @@ impl ElectricSolver {
 
     fn correction_rhs(&self, comm: &Comm, geo: &InterfaceGeometry, q: &[f64]) -> Field {
         let mut rhs = Field::zeros(self.layout.clone());
-        let (qs, dq) = self.counted(comm, || geo.jumps.expand(comm, &geo.controls, q));
+        let (qs, dq) = self.counted(comm, || geo.jumps.expand(comm, geo.controls(), q));
         geo.crossings
-            .add_correction(self.slab.grid.h, &geo.controls, &qs, &dq, &mut rhs);
+            .add_correction(self.slab.grid.h, geo.controls(), &qs, &dq, &mut rhs);
         rhs
     }
 
@@ -392,7 +413,7 @@ impl ElectricSolver {
             let k = c.particle;
             let sum = parts.entry((c.cell.0 as usize, k)).or_insert([0.0; 2]);
             for (p, (qs, dq)) in expanded.iter().enumerate() {
-                let jd = c.jump_data(&geo.controls[k], &qs[k], &dq[k]);
+                let jd = c.jump_data(geo.control(k), &qs[k], &dq[k]);
                 sum[p] += c.sign * jd.jump(c.d);
             }
         }
@@ -436,7 +457,7 @@ impl ElectricSolver {
         let expanded: Vec<Expanded> = (0..parts)
             .map(|p| {
                 geo.jumps
-                    .expand(comm, &geo.controls, &q[p * n..(p + 1) * n])
+                    .expand(comm, geo.controls(), &q[p * n..(p + 1) * n])
             })
             .collect();
         let mut r = vec![0.0; parts * n];
@@ -448,13 +469,13 @@ impl ElectricSolver {
             let (k, m) = (f.particle, f.index);
             let (mut gn, mut qm) = ([0.0; 2], [0.0; 2]);
             for (p, (qs, dq)) in expanded.iter().enumerate() {
-                let jd = geo.controls[k].at_control(m, &qs[k], &dq[k]);
+                let jd = geo.control(k).at_control(m, &qs[k], &dq[k]);
                 let g = f.fit.eval(u[p], jd.q, jd.dq_ds);
                 gn[p] = g[1] * jd.normal[0] + g[2] * jd.normal[1];
                 qm[p] = jd.q;
             }
             let rm = self.condition(&particles[k], gn, qm);
-            let w = geo.controls[k].markers.markers[m].weight;
+            let w = geo.control(k).markers.markers[m].weight;
             keys.push(m as u64);
             bins.push(k);
             for p in 0..parts {
@@ -521,7 +542,7 @@ impl ElectricSolver {
         )?;
         let parts = self.parts();
         let n = geo.jumps.len();
-        let counts: Vec<usize> = geo.controls.iter().map(|c| c.len()).collect();
+        let counts = geo.counts();
         self.traffic.set(InterfaceTraffic::default());
         let mut poisson_its = 0;
         let mut failed = false;
@@ -625,7 +646,7 @@ impl ElectricSolver {
         }
         potential.fill_halo(comm);
         let q = x.q[..n].to_vec();
-        let (q_near, dq_near) = self.counted(comm, || geo.jumps.expand(comm, &geo.controls, &q));
+        let (q_near, dq_near) = self.counted(comm, || geo.jumps.expand(comm, geo.controls(), &q));
         let imaginary = (parts == 2).then(|| {
             let mut potential = uq[1].clone();
             if let Some(ub) = &self.boundary_solution_im {
@@ -636,7 +657,7 @@ impl ElectricSolver {
             potential.fill_halo(comm);
             let q = x.q[n..].to_vec();
             let (q_near, dq_near) =
-                self.counted(comm, || geo.jumps.expand(comm, &geo.controls, &q));
+                self.counted(comm, || geo.jumps.expand(comm, geo.controls(), &q));
             ImaginaryPart {
                 potential,
                 q,

@@ -119,10 +119,10 @@ impl ArcControls {
         self.arc.perimeter() / self.len() as f64
     }
 
-    /// Interpolation weights of the point of parameter `t` over the control points.
-    pub fn weights(&self, t: f64) -> Vec<f64> {
-        let theta = TAU * self.arc.s(t) / self.arc.perimeter();
-        super::spectral::weights(self.len(), theta)
+    /// The angle `θ = 2π s(t)/P` of the point of parameter `t`, in which data on the control
+    /// points are interpolated (the m-th point at `θ_m = 2πm/N`).
+    pub fn angle(&self, t: f64) -> f64 {
+        TAU * self.arc.s(t) / self.arc.perimeter()
     }
 }
 

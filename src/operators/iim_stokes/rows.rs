@@ -17,12 +17,16 @@
 //! 1997, for the velocity and pressure rows; the continuity rows are corrected alike, so that
 //! the discrete velocity is divergence-free on each side).
 //!
-//! Each term is stored with its coefficient `a_rj s_j α_q(x_j − X*)` and the interpolation
-//! weights of `X*` over the body's control points, so `C = Σ_q α_q Σ_l w_l Q_q[l]`. Terms at the wall rows of v and the no-slip ghosts of u
-//! are fixed values and are never crossed (the boundaries stay away from the walls).
+//! Each term is stored with its coefficient `a_rj s_j α_q(x_j − X*)` and the angle θ* of `X*`
+//! on its body's ring, so `C = Σ_q α_q Q_q(θ*)`, `Q_q(θ)` the trigonometric interpolant of
+//! the control-point values, evaluated from its Fourier series ([`TrigSeries`]): one number
+//! per term instead of the N interpolation weights (O(perimeter²) per body). Terms at the
+//! wall rows of v and the no-slip ghosts of u are fixed values and are never crossed (the
+//! boundaries stay away from the walls).
 
 use super::controls::ArcControls;
 use super::jumps::{LocalFrame, NQ};
+use super::spectral::TrigSeries;
 use crate::geometry::{closest_parameter, Body, Vec2};
 use crate::grid::Grid;
 use crate::operators::iim::correction::root01;
@@ -85,8 +89,8 @@ pub struct RowTerm {
     pub row: Component,
     pub cell: (isize, isize),
     pub body: usize,
-    /// Interpolation weights of the crossing's parameter over the body's control points.
-    pub weights: Vec<f64>,
+    /// The crossing's angle on the body's ring ([`ArcControls::angle`]).
+    pub theta: f64,
     /// `a_rj s_j α_q(x_j − X*)`.
     pub alpha: [f64; NQ],
 }
@@ -217,10 +221,10 @@ pub fn row_terms(
                         row,
                         cell: (i, j),
                         body: k,
-                        weights: controls[k]
+                        theta: controls[k]
                             .as_ref()
                             .expect("the control points of a body next to an owned row")
-                            .weights(t),
+                            .angle(t),
                         alpha: jump.map(|x| coef * sign * x),
                     });
                 }
@@ -266,15 +270,12 @@ pub fn add_corrections(
 ) -> Vec<f64> {
     assert_eq!(slot.len(), terms.len(), "one slot per term");
     let mut totals = vec![0.0; 3 * slots];
+    let mut series: Vec<Option<TrigSeries<NQ>>> = vec![None; q.len()];
     for (t, &s) in terms.iter().zip(slot) {
-        let qk = &q[t.body];
-        let mut c = 0.0;
-        for (a, qq) in t.alpha.iter().zip(qk) {
-            if *a != 0.0 {
-                let v: f64 = t.weights.iter().zip(qq).map(|(w, q)| w * q).sum();
-                c += a * v;
-            }
-        }
+        let qt = series[t.body]
+            .get_or_insert_with(|| TrigSeries::new(&q[t.body]))
+            .eval(t.theta);
+        let c: f64 = t.alpha.iter().zip(&qt).map(|(a, v)| a * v).sum();
         let (f, kind) = match t.row {
             Component::U => (&mut *fu, 0),
             Component::V => (&mut *fv, 1),

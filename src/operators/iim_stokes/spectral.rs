@@ -13,7 +13,7 @@
 use rustfft::num_complex::Complex64 as C;
 use rustfft::FftPlanner;
 
-/// Interpolation weights of the N nodes at parameter `t`.
+/// Interpolation weights of the N nodes at parameter `t` (N even).
 pub fn weights(n: usize, t: f64) -> Vec<f64> {
     let dt = std::f64::consts::TAU / n as f64;
     // sin(N (t − t_m)/2) = (−1)^m sin(N t/2): one sine for all nodes.
@@ -30,6 +30,56 @@ pub fn weights(n: usize, t: f64) -> Vec<f64> {
             }
         })
         .collect()
+}
+
+/// The interpolants of D data sets on the same N nodes (N even) as Fourier series
+/// `q(t) = Σ_{k=0}^{N/2} (a_k cos kt + b_k sin kt)`, with `b_{N/2} = 0` and `a_{N/2}` the
+/// Nyquist coefficient halved: the same function as `Σ_m q_m S_N(t − t_m)` ([`weights`]), but
+/// O(N) numbers per data set instead of N weights per evaluation point.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TrigSeries<const D: usize> {
+    /// `[a_k, b_k]` of every data set, by k.
+    ab: Vec<[[f64; D]; 2]>,
+}
+
+impl<const D: usize> TrigSeries<D> {
+    pub fn new(q: &[Vec<f64>; D]) -> Self {
+        let n = q[0].len();
+        // Control counts are multiples of 4; an odd N would need the other kernel.
+        assert!(n % 2 == 0 && n > 0, "an even number of nodes");
+        let fwd = FftPlanner::new().plan_fft_forward(n);
+        let mut ab = vec![[[0.0; D]; 2]; n / 2 + 1];
+        let s = 1.0 / n as f64;
+        for (d, qd) in q.iter().enumerate() {
+            assert_eq!(qd.len(), n, "data sets on the same nodes");
+            let mut c: Vec<C> = qd.iter().map(|&v| C::new(v, 0.0)).collect();
+            fwd.process(&mut c);
+            for (k, e) in ab.iter_mut().enumerate() {
+                // The Nyquist mode (k = N/2) is split evenly between ±N/2: cos only.
+                let f = if k == 0 || 2 * k == n { s } else { 2.0 * s };
+                e[0][d] = f * c[k].re;
+                if 2 * k != n {
+                    e[1][d] = -f * c[k].im;
+                }
+            }
+        }
+        Self { ab }
+    }
+
+    /// The D interpolants at `t`: one `sin_cos`, then `cos kt`, `sin kt` by the rotation
+    /// recurrence (error O(k ε), rounding level for the few hundred modes of a boundary).
+    pub fn eval(&self, t: f64) -> [f64; D] {
+        let (s1, c1) = t.sin_cos();
+        let mut out = self.ab[0][0];
+        let (mut c, mut s) = (1.0, 0.0);
+        for [a, b] in &self.ab[1..] {
+            (c, s) = (c * c1 - s * s1, s * c1 + c * s1);
+            for d in 0..D {
+                out[d] += a[d] * c + b[d] * s;
+            }
+        }
+        out
+    }
 }
 
 /// `(dq/dt, d²q/dt²)` at the nodes.
@@ -82,6 +132,23 @@ mod tests {
             let w = weights(n, t);
             let v: f64 = w.iter().zip(&q).map(|(a, b)| a * b).sum();
             assert!((v - f(t)).abs() < 1e-13, "t = {t}: {v} vs {}", f(t));
+        }
+        let g: Vec<f64> = (0..n).map(|m| (m as f64 * 0.9).sin().exp()).collect();
+        let series = TrigSeries::new(&[q.clone(), g.clone()]);
+        for t in [
+            0.0,
+            0.1,
+            1.3,
+            4.0,
+            6.2,
+            std::f64::consts::TAU / n as f64 * 3.0,
+        ] {
+            let [vf, vg] = series.eval(t);
+            assert!((vf - f(t)).abs() < 1e-13, "t = {t}: {vf} vs {}", f(t));
+            // Arbitrary data: the same interpolant as the weights, Nyquist mode included.
+            let w = weights(n, t);
+            let wg: f64 = w.iter().zip(&g).map(|(a, b)| a * b).sum();
+            assert!((vg - wg).abs() < 1e-13, "t = {t}: {vg} vs {wg}");
         }
         let (d1, d2) = derivatives(&q);
         for m in 0..n {

@@ -428,8 +428,8 @@ impl Hydro {
             // Marker positions, rings and interpolated velocities, a few dozen bytes each.
             term("IB markers", total * share * 8.0 * F64),
             // Interface coupling: about 10 crossed row terms per cell of boundary (u-, v-momentum
-            // and continuity rows, each crossed segment in two rows), each 12 words: its row,
-            // cell, body, angle on the ring, 6 coefficients and its balance slot.
+            // and continuity rows, each crossed segment in two rows), each 13 words: its row,
+            // cell, body, angle on the ring (cosine and sine), 6 coefficients and its slot.
             term(
                 "interface coupling: crossed row terms",
                 if interface {
@@ -437,7 +437,7 @@ impl Hydro {
                         * scene
                             .particles
                             .iter()
-                            .map(|p| 10.0 * p.body.shape.perimeter() / h * 12.0 * F64)
+                            .map(|p| 10.0 * p.body.shape.perimeter() / h * 13.0 * F64)
                             .sum::<f64>()
                 } else {
                     0.0

@@ -119,10 +119,11 @@ impl ArcControls {
         self.arc.perimeter() / self.len() as f64
     }
 
-    /// The angle `θ = 2π s(t)/P` of the point of parameter `t`, in which data on the control
-    /// points are interpolated (the m-th point at `θ_m = 2πm/N`).
-    pub fn angle(&self, t: f64) -> f64 {
-        TAU * self.arc.s(t) / self.arc.perimeter()
+    /// `(cos θ, sin θ)` of the angle `θ = 2π s(t)/P` of the point of parameter `t`, in which
+    /// data on the control points are interpolated (the m-th point at `θ_m = 2πm/N`).
+    pub fn angle(&self, t: f64) -> [f64; 2] {
+        let (s, c) = (TAU * self.arc.s(t) / self.arc.perimeter()).sin_cos();
+        [c, s]
     }
 }
 

@@ -18,11 +18,12 @@
 //! the discrete velocity is divergence-free on each side).
 //!
 //! Each term is stored with its coefficient `a_rj s_j α_q(x_j − X*)` and the angle θ* of `X*`
-//! on its body's ring, so `C = Σ_q α_q Q_q(θ*)`, `Q_q(θ)` the trigonometric interpolant of
-//! the control-point values, evaluated from its Fourier series ([`TrigSeries`]): one number
-//! per term instead of the N interpolation weights (O(perimeter²) per body). Terms at the
-//! wall rows of v and the no-slip ghosts of u are fixed values and are never crossed (the
-//! boundaries stay away from the walls).
+//! on its body's ring (its cosine and sine), so `C = Σ_q α_q Q_q(θ*)`, `Q_q(θ)` the
+//! trigonometric interpolant of the control-point values, summed from its Fourier series
+//! ([`TrigSeries`], formed once per body and product): two numbers per term instead of the N
+//! interpolation weights (O(perimeter²) per body). Terms at the wall rows of v and the
+//! no-slip ghosts of u are fixed values and are never crossed (the boundaries stay away from
+//! the walls).
 
 use super::controls::ArcControls;
 use super::jumps::{LocalFrame, NQ};
@@ -89,8 +90,9 @@ pub struct RowTerm {
     pub row: Component,
     pub cell: (isize, isize),
     pub body: usize,
-    /// The crossing's angle on the body's ring ([`ArcControls::angle`]).
-    pub theta: f64,
+    /// The crossing's angle θ on the body's ring as `(cos θ, sin θ)` ([`ArcControls::angle`]):
+    /// one more word than θ, and no `sin_cos` per term and product.
+    pub angle: [f64; 2],
     /// `a_rj s_j α_q(x_j − X*)`.
     pub alpha: [f64; NQ],
 }
@@ -221,7 +223,7 @@ pub fn row_terms(
                         row,
                         cell: (i, j),
                         body: k,
-                        theta: controls[k]
+                        angle: controls[k]
                             .as_ref()
                             .expect("the control points of a body next to an owned row")
                             .angle(t),
@@ -274,7 +276,7 @@ pub fn add_corrections(
     for (t, &s) in terms.iter().zip(slot) {
         let qt = series[t.body]
             .get_or_insert_with(|| TrigSeries::new(&q[t.body]))
-            .eval(t.theta);
+            .eval(t.angle);
         let c: f64 = t.alpha.iter().zip(&qt).map(|(a, v)| a * v).sum();
         let (f, kind) = match t.row {
             Component::U => (&mut *fu, 0),

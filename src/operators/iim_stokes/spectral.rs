@@ -33,9 +33,10 @@ pub fn weights(n: usize, t: f64) -> Vec<f64> {
 }
 
 /// The interpolants of D data sets on the same N nodes (N even) as Fourier series
-/// `q(t) = Σ_{k=0}^{N/2} (a_k cos kt + b_k sin kt)`, with `b_{N/2} = 0` and `a_{N/2}` the
-/// Nyquist coefficient halved: the same function as `Σ_m q_m S_N(t − t_m)` ([`weights`]), but
-/// O(N) numbers per data set instead of N weights per evaluation point.
+/// `q(t) = Σ_{k=0}^{N/2} (a_k cos kt + b_k sin kt)`, with `a_k − i b_k = 2 q̂_k / N`
+/// (`q̂` the DFT) but `a_0 = q̂_0/N`, `a_{N/2} = q̂_{N/2}/N`, `b_{N/2} = 0` (the Nyquist mode
+/// split evenly between ±N/2): the same function as `Σ_m q_m S_N(t − t_m)` ([`weights`]), in
+/// N + 2 numbers per data set instead of N weights per evaluation point.
 #[derive(Debug, Clone, PartialEq)]
 pub struct TrigSeries<const D: usize> {
     /// `[a_k, b_k]` of every data set, by k.
@@ -66,10 +67,10 @@ impl<const D: usize> TrigSeries<D> {
         Self { ab }
     }
 
-    /// The D interpolants at `t`: one `sin_cos`, then `cos kt`, `sin kt` by the rotation
-    /// recurrence (error O(k ε), rounding level for the few hundred modes of a boundary).
-    pub fn eval(&self, t: f64) -> [f64; D] {
-        let (s1, c1) = t.sin_cos();
+    /// The D interpolants at the parameter t of `(cos t, sin t)`: `cos kt`, `sin kt` by the
+    /// rotation recurrence (error O(k ε), rounding level for the few hundred modes of a
+    /// boundary).
+    pub fn eval(&self, [c1, s1]: [f64; 2]) -> [f64; D] {
         let mut out = self.ab[0][0];
         let (mut c, mut s) = (1.0, 0.0);
         for [a, b] in &self.ab[1..] {
@@ -143,7 +144,7 @@ mod tests {
             6.2,
             std::f64::consts::TAU / n as f64 * 3.0,
         ] {
-            let [vf, vg] = series.eval(t);
+            let [vf, vg] = series.eval([t.cos(), t.sin()]);
             assert!((vf - f(t)).abs() < 1e-13, "t = {t}: {vf} vs {}", f(t));
             // Arbitrary data: the same interpolant as the weights, Nyquist mode included.
             let w = weights(n, t);

@@ -29,6 +29,7 @@ use crate::grid::SlabGrid;
 use crate::operators::ib::MarkerCloud;
 use crate::physics::{FluidParams, Particle};
 use crate::solvers::krylov::KrylovParams;
+use crate::solvers::rigid::distributed::MarkerLayout;
 use crate::solvers::rigid::{self, BlobModel};
 use crate::solvers::stokes::{StokesMethod, StokesSolver, StokesVec};
 use decomposition::{Comm, DecompositionError, Field};
@@ -407,27 +408,60 @@ impl HydroSolver {
         };
         // The flow of the converged forces, and the rigidity check on it.
         let (vel, beta) = self.stokes_response(comm, cloud, &lambda, tight, &mut stokes_its);
-        let rigid = layout.rigid_velocities(&y);
         let mut fluid: Vec<f64> = vel.iter().flat_map(|v| [v[0], v[1]]).collect();
         for (f, b) in fluid.iter_mut().zip(&w) {
             *f += b;
         }
-        let rigidity_error = rigidity_error(comm, &fluid, &rigid);
         let state = self.work.as_ref().expect("solved").0.clone();
-        let (mut sol, _) = Outcome {
-            x: [lambda.clone(), y.clone()].concat(),
-            markers: nm,
-            report,
-            stokes_iterations: stokes_its,
-            state,
-            beta,
-            background: background.as_ref().map(|(f, _, g)| (f, *g)),
-            rigidity_error,
-        }
-        .finish(h, mu, fs, t0);
-        sol.markers = local.counts.iter().sum();
-        self.blob_warm = BlobWarm::owned(comm, layout, &lambda, &y, fs, local.counts, local.owners);
-        Ok(sol)
+        Ok(self.conclude(
+            comm,
+            layout,
+            Solved {
+                lambda,
+                fluid,
+                counts: local.counts,
+                owners: local.owners,
+            },
+            Outcome {
+                y,
+                report,
+                stokes_iterations: stokes_its,
+                state,
+                beta,
+                background: background.as_ref().map(|(f, _, g)| (f, *g)),
+            },
+            fs,
+            t0,
+        ))
+    }
+
+    /// The end of either coupling's distributed solve: the rigidity check of the converged
+    /// flow, the solution in SI units, and the warm start the bodies' owners keep for the
+    /// next solve.
+    fn conclude(
+        &mut self,
+        comm: &Comm,
+        layout: &MarkerLayout,
+        solved: Solved,
+        outcome: Outcome<'_>,
+        fs: f64,
+        t0: Instant,
+    ) -> RigidSolution {
+        let (h, mu) = (self.slab.grid.h, self.fluid.viscosity);
+        let rigid = layout.rigid_velocities(&outcome.y);
+        let error = rigidity_error(comm, &solved.fluid, &rigid);
+        let y = outcome.y.clone();
+        let sol = outcome.finish((h, mu, fs), solved.counts.iter().sum(), error, t0);
+        self.blob_warm = BlobWarm::owned(
+            comm,
+            layout,
+            &solved.lambda,
+            &y,
+            fs,
+            solved.counts,
+            solved.owners,
+        );
+        sol
     }
 
     /// Parameters of the constraint solve's FGMRES.
@@ -474,6 +508,17 @@ pub struct Drive<'a> {
     pub shift: f64,
     pub fu: &'a Field,
     pub fv: &'a Field,
+}
+
+/// What either coupling's distributed solve ends with, besides its [`Outcome`] (scaled).
+struct Solved {
+    /// This rank's λ (2 per marker or control point).
+    lambda: Vec<f64>,
+    /// The converged flow's velocity at this rank's points, background included (2 each).
+    fluid: Vec<f64>,
+    /// Markers (or control points) of every body, and every body's owner.
+    counts: Vec<usize>,
+    owners: Vec<usize>,
 }
 
 /// Largest |fluid − rigid velocity| at a marker or control point over the largest rigid

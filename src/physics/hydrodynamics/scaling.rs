@@ -70,9 +70,8 @@ fn scale_with(
 
 /// A converged constraint solve in scaled units.
 pub(super) struct Outcome<'a> {
-    /// `[λ (2 per marker), (U, Ω) per particle]`, scaled.
-    pub x: Vec<f64>,
-    pub markers: usize,
+    /// `(U, Ω)` of every particle, scaled.
+    pub y: Vec<f64>,
     pub report: KrylovReport,
     pub stokes_iterations: usize,
     /// The flow of λ (grid units) and its mean body force.
@@ -80,13 +79,18 @@ pub(super) struct Outcome<'a> {
     pub beta: f64,
     /// The flow of the body force alone (m/s, Pa) and its mean pressure gradient (Pa/m).
     pub background: Option<(&'a StokesVec, f64)>,
-    /// Largest |fluid − rigid velocity| at a marker over the largest rigid marker speed.
-    pub rigidity_error: f64,
 }
 
 impl Outcome<'_> {
-    /// The solution in SI units, and the warm start `x F_s` of the next solve.
-    pub fn finish(self, h: f64, mu: f64, fs: f64, t0: Instant) -> (RigidSolution, Vec<f64>) {
+    /// The solution in SI units, with the marker (or control-point) count of every body and
+    /// the rigidity error of the converged flow.
+    pub fn finish(
+        self,
+        (h, mu, fs): (f64, f64, f64),
+        markers: usize,
+        rigidity_error: f64,
+        t0: Instant,
+    ) -> RigidSolution {
         let mut state = self.state;
         let (uv, pv) = (fs / mu, fs / h);
         for f in [&mut state.u, &mut state.v] {
@@ -107,28 +111,26 @@ impl Outcome<'_> {
             }
             mean_pressure_gradient += gradient;
         }
-        let y = &self.x[2 * self.markers..];
+        let y = &self.y;
         let n = y.len() / 3;
         let velocities = (0..n).map(|k| [y[3 * k] * uv, y[3 * k + 1] * uv]).collect();
         let angular_velocities = (0..n).map(|k| y[3 * k + 2] * uv / h).collect();
-        let warm = self.x.iter().map(|v| v * fs).collect();
         let report = self.report;
-        let sol = RigidSolution {
+        RigidSolution {
             velocities,
             angular_velocities,
             iterations: report.iterations,
             stokes_iterations: self.stokes_iterations,
             residual: report.residual / report.rhs_norm.max(f64::MIN_POSITIVE),
             converged: report.converged,
-            rigidity_error: self.rigidity_error,
+            rigidity_error,
             mean_pressure_gradient,
-            markers: self.markers,
+            markers,
             wall_time: t0.elapsed().as_secs_f64(),
             u: state.u,
             v: state.v,
             p: state.p,
-        };
-        (sol, warm)
+        }
     }
 }
 

@@ -205,31 +205,27 @@ impl HydroSolver {
         // The constraint as solved: fitted velocity plus the uniform normal part that closes
         // each body's discrete flux balance (see `SharpGeometry::add_normal_mode`).
         flow.add_normal_mode(&mut fluid);
-        let rigid = layout.rigid_velocities(&y);
-        let rigidity_error = super::rigidity_error(comm, &fluid, &rigid);
         let state = flow.state;
-        let (mut sol, _) = Outcome {
-            x: [lambda.clone(), y.clone()].concat(),
-            markers: nl,
-            report,
-            stokes_iterations: solves,
-            state,
-            beta,
-            background: background.as_ref().map(|(f, _, g)| (f, *g)),
-            rigidity_error,
-        }
-        .finish(h, mu, fs, t0);
-        sol.markers = geo.len();
-        self.blob_warm = super::warm::BlobWarm::owned(
+        Ok(self.conclude(
             comm,
             layout,
-            &lambda,
-            &y,
+            super::Solved {
+                lambda,
+                fluid,
+                counts: geo.counts.clone(),
+                owners: geo.owners.clone(),
+            },
+            Outcome {
+                y,
+                report,
+                stokes_iterations: solves,
+                state,
+                beta,
+                background: background.as_ref().map(|(f, _, g)| (f, *g)),
+            },
             fs,
-            geo.counts.clone(),
-            geo.owners.clone(),
-        );
-        Ok(sol)
+            t0,
+        ))
     }
 }
 

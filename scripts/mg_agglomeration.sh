@@ -10,7 +10,7 @@
 # 126 MB). Per (scene, binary): peak RSS of every rank in MB (10^6 bytes, /usr/bin/time %M),
 # then in a second run the bytes each rank sent (Open MPI's PML monitoring, point-to-point and
 # collective messages, records E and I), then the SHA-256 of the JSON (its wall_time_seconds
-# line left out) of both runs on P ranks and of a run on 1 rank.
+# and evaluation_bytes_sent left out) of both runs on P ranks and of a run on 1 rank.
 set -euo pipefail
 ranks=4
 cells="384 504"
@@ -26,12 +26,15 @@ shift $((OPTIND - 1))
 export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_rmaps_base_oversubscribe=1
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
-cat > "$tmp/wrap.sh" <<'W'
-#!/usr/bin/env bash
-exec /usr/bin/time -f "%M" -o "$RSS_DIR/rss.$OMPI_COMM_WORLD_RANK" "$@"
-W
-chmod +x "$tmp/wrap.sh"
-digest() { grep -v '"wall_time_seconds"' "$1" | sha256sum | cut -c1-16; }
+# shellcheck source=scripts/rank_measure.sh
+. "$(cd "$(dirname "$0")" && pwd)/rank_measure.sh"
+rank_measure_init "$tmp"
+# The JSON without what differs between runs and rank counts by design: the wall time and the
+# bytes each rank sent.
+digest() {
+    python3 -c "import json, sys; d = json.load(open(sys.argv[1])); d.pop('wall_time_seconds'); d.pop('evaluation_bytes_sent', None); print(json.dumps(d, sort_keys=True))" "$1" |
+        sha256sum | cut -c1-16
+}
 mb() { awk -v b="$1" 'BEGIN{printf "%.1f", b/1e6}'; }
 for n in $cells; do
     scene=$tmp/chains_$n.toml
@@ -39,21 +42,12 @@ for n in $cells; do
     grep -q "^cells = \[$n, $n\]" "$scene"
     echo "scene chains_256.toml with cells = [$n, $n], $ranks ranks"
     for bin in "$@"; do
-        rm -f "$tmp"/rss.*
-        RSS_DIR=$tmp mpirun --oversubscribe -x RSS_DIR -np "$ranks" "$tmp/wrap.sh" "$bin" \
-            velocities "$scene" --json > "$tmp/out.json" 2>"$tmp/err" || { cat "$tmp/err" >&2; exit 1; }
+        rank_rss "$tmp" "$ranks" "$tmp/out.json" "$bin" velocities "$scene" --json
         rss=()
-        for r in $(seq 0 $((ranks - 1))); do
-            rss+=("$(mb $(( $(tail -n 1 "$tmp/rss.$r") * 1024 )))")
-        done
-        rm -f "$tmp"/prof.*
-        mpirun --oversubscribe -np "$ranks" --mca pml_monitoring_enable 2 \
-            --mca pml_monitoring_enable_output 3 --mca pml_monitoring_filename "$tmp/prof" \
-            "$bin" velocities "$scene" --json > "$tmp/out2.json" 2>"$tmp/err" || { cat "$tmp/err" >&2; exit 1; }
+        for b in "${RANK_RSS[@]}"; do rss+=("$(mb "$b")"); done
+        rank_sent "$tmp" "$ranks" "$tmp/out2.json" "$bin" velocities "$scene" --json
         sent=()
-        for r in $(seq 0 $((ranks - 1))); do
-            sent+=("$(mb "$(awk '$1=="E"||$1=="I"{s+=$4} END{printf "%.0f", s}' "$tmp/prof.$r.prof")")")
-        done
+        for b in "${RANK_SENT[@]}"; do sent+=("$(mb "$b")"); done
         "$bin" velocities "$scene" --json > "$tmp/one.json" 2>"$tmp/err" || { cat "$tmp/err" >&2; exit 1; }
         printf '  %s\n    peak RSS MB per rank: %s\n    sent MB per rank:     %s\n' \
             "$bin" "${rss[*]}" "${sent[*]}"

@@ -21,25 +21,18 @@ shift $((OPTIND - 1))
 export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_rmaps_base_oversubscribe=1
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
-# /usr/bin/time cannot name a file per rank: wrap it.
-cat > "$tmp/wrap.sh" <<'W'
-#!/usr/bin/env bash
-exec /usr/bin/time -f "%M" -o "$RSS_DIR/rss.$OMPI_COMM_WORLD_RANK" "$@"
-W
-chmod +x "$tmp/wrap.sh"
+here=$(cd "$(dirname "$0")" && pwd)
+# shellcheck source=scripts/rank_measure.sh
+. "$here/rank_measure.sh"
+rank_measure_init "$tmp"
 measure() { # binary ranks command → "r0 r1 ... | max" in MB
-    local bin=$1 n=$2 cmd=$3
-    rm -f "$tmp"/rss.*
-    RSS_DIR=$tmp mpirun --oversubscribe -x RSS_DIR -np "$n" "$tmp/wrap.sh" "$bin" "$cmd" "$scene" \
-        >/dev/null 2>"$tmp/err" || { cat "$tmp/err" >&2; exit 1; }
-    local vals=() max=0
-    for r in $(seq 0 $((n - 1))); do
-        local kb
-        kb=$(tail -n 1 "$tmp/rss.$r")
-        vals+=("$(awk -v k="$kb" 'BEGIN{printf "%.1f", k*1024/1e6}')")
-        max=$(awk -v a="$max" -v b="$kb" 'BEGIN{print (b>a)?b:a}')
+    local bin=$1 n=$2 cmd=$3 vals=() max=0 b
+    rank_rss "$tmp" "$n" /dev/null "$bin" "$cmd" "$scene"
+    for b in "${RANK_RSS[@]}"; do
+        vals+=("$(awk -v b="$b" 'BEGIN{printf "%.1f", b/1e6}')")
+        max=$(awk -v a="$max" -v b="$b" 'BEGIN{print (b>a)?b:a}')
     done
-    echo "${vals[*]} | max $(awk -v k="$max" 'BEGIN{printf "%.1f", k*1024/1e6}')"
+    echo "${vals[*]} | max $(awk -v b="$max" 'BEGIN{printf "%.1f", b/1e6}')"
 }
 echo "scene $scene"
 echo "baseline (check, 1 rank, $1): $(measure "$1" 1 check)"

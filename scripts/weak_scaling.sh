@@ -45,11 +45,9 @@ trap 'rm -rf "$tmp"' EXIT
 gen="$repo/target/release/examples/chain_suspension"
 [ -x "$gen" ] || { echo "$0: build the generator: cargo build --release --example chain_suspension" >&2; exit 1; }
 
-cat > "$tmp/wrap.sh" <<'W'
-#!/usr/bin/env bash
-exec /usr/bin/time -f "%M" -o "$RSS_DIR/rss.$OMPI_COMM_WORLD_RANK" "$@"
-W
-chmod +x "$tmp/wrap.sh"
+# shellcheck source=scripts/rank_measure.sh
+. "$here/rank_measure.sh"
+rank_measure_init "$tmp"
 
 mb() { awk -v b="$1" 'BEGIN{printf "%.1f", b/1e6}'; }
 stats() { # values... → "max mean"
@@ -70,36 +68,18 @@ for p in $ranks; do
     fi
     # MPI's own footprint with P processes: `depsim check` on P ranks (mean of ranks >= 1;
     # rank 0 alone on 1 rank).
-    rm -f "$tmp"/rss.[0-9]*
-    RSS_DIR=$tmp mpirun --oversubscribe -x RSS_DIR -np "$p" "$tmp/wrap.sh" \
-        "$bin" check "$scene" > /dev/null 2> "$tmp/err" || { cat "$tmp/err" >&2; exit 1; }
-    chk=()
-    for r in $(seq $((p > 1 ? 1 : 0)) $((p - 1))); do chk+=($(( $(tail -n 1 "$tmp/rss.$r") * 1024 ))); done
+    rank_rss "$tmp" "$p" /dev/null "$bin" check "$scene"
+    chk=("${RANK_RSS[@]:$((p > 1 ? 1 : 0))}")
     read -r _ chkmean <<< "$(stats "${chk[@]}")"
     # Run 1: peak RSS per rank.
-    rm -f "$tmp"/rss.[0-9]*
-    RSS_DIR=$tmp mpirun --oversubscribe -x RSS_DIR -np "$p" "$tmp/wrap.sh" \
-        "$bin" velocities "$scene" --json > "$tmp/out.$p.json" 2> "$tmp/err" \
-        || { cat "$tmp/err" >&2; exit 1; }
-    rss=()
-    for r in $(seq 0 $((p - 1))); do rss+=($(( $(tail -n 1 "$tmp/rss.$r") * 1024 ))); done
+    rank_rss "$tmp" "$p" "$tmp/out.$p.json" "$bin" velocities "$scene" --json
+    rss=("${RANK_RSS[@]}")
     # Run 2: bytes sent per rank (Open MPI's PML monitoring, one file per rank).
-    rm -f "$tmp"/prof.*
-    mpirun --oversubscribe -np "$p" --mca pml_monitoring_enable 2 \
-        --mca pml_monitoring_enable_output 3 --mca pml_monitoring_filename "$tmp/prof" \
-        "$bin" velocities "$scene" --json > "$tmp/mon.$p.json" 2> "$tmp/err" \
-        || { cat "$tmp/err" >&2; exit 1; }
+    rank_sent "$tmp" "$p" "$tmp/mon.$p.json" "$bin" velocities "$scene" --json
+    sent=("${RANK_SENT[@]}")
     python3 -c "import json,sys; a,b=(json.load(open(f)) for f in sys.argv[1:]); [d.pop('wall_time_seconds') for d in (a,b)]; sys.exit(a!=b)" \
         "$tmp/out.$p.json" "$tmp/mon.$p.json" \
         || { echo "$0: the monitored run's velocities differ" >&2; exit 1; }
-    sent=()
-    for r in $(seq 0 $((p - 1))); do
-        if [ -f "$tmp/prof.$r.prof" ]; then
-            sent+=($(awk '$1=="E"||$1=="I"{s+=$4} END{printf "%.0f", s}' "$tmp/prof.$r.prof"))
-        else
-            sent+=(0)
-        fi
-    done
     # The middle rank's bytes to its two slab neighbours, and per other rank.
     mid=$((p / 2))
     if [ "$p" -gt 1 ]; then

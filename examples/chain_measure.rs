@@ -16,6 +16,8 @@
 //! - `chained ⊥`: the same across the field (θ₀ = 90°), the control: an isotropic suspension
 //!   has about as many of one as of the other, chains along the field have far more ∥;
 //! - `longest ∥`: particles in the largest connected cluster of bonds along the field;
+//! - `mean ∥`: the mean chain length, particles per connected cluster of bonds along the field
+//!   (clusters of at least two), the chained particles over the number of chains;
 //! - `bonds ∥`, `bonds ⊥`: bond counts.
 
 use depsim::dynamics::stepper::BodyState;
@@ -70,8 +72,9 @@ fn find(parent: &mut [usize], mut k: usize) -> usize {
     k
 }
 
-/// Particles with a bond, and the size of the largest bonded cluster.
-fn cover(n: usize, bonds: &[(usize, usize)]) -> (usize, usize) {
+/// Particles with a bond, the size of the largest bonded cluster, and the number of clusters
+/// (of at least two particles).
+fn cover(n: usize, bonds: &[(usize, usize)]) -> (usize, usize, usize) {
     let mut parent: Vec<usize> = (0..n).collect();
     let mut has = vec![false; n];
     for &(i, j) in bonds {
@@ -85,12 +88,13 @@ fn cover(n: usize, bonds: &[(usize, usize)]) -> (usize, usize) {
         let r = find(&mut parent, k);
         size[r] += 1;
     }
+    let clusters = size.iter().filter(|&&s| s >= 2).count();
     let largest = if bonds.is_empty() {
         0
     } else {
         size.into_iter().max().unwrap_or(0)
     };
-    (has.iter().filter(|&&b| b).count(), largest)
+    (has.iter().filter(|&&b| b).count(), largest, clusters)
 }
 
 fn main() {
@@ -121,8 +125,8 @@ fn main() {
             scene.particles.len()
         ));
     }
-    println!("| t (s) | chained ∥ | chained ⊥ | longest ∥ | bonds ∥ | bonds ⊥ |");
-    println!("|---|---|---|---|---|---|");
+    println!("| t (s) | chained ∥ | chained ⊥ | longest ∥ | mean ∥ | bonds ∥ | bonds ⊥ |");
+    println!("|---|---|---|---|---|---|---|");
     let last = history.len().saturating_sub(1);
     for (k, (t, states, _)) in history.iter().enumerate() {
         if k % every != 0 && k != last {
@@ -131,10 +135,15 @@ fn main() {
         let n = states.len();
         let par = bonds(&scene, states, 0.0);
         let per = bonds(&scene, states, std::f64::consts::FRAC_PI_2);
-        let (cp, longest) = cover(n, &par);
-        let (cq, _) = cover(n, &per);
+        let (cp, longest, chains) = cover(n, &par);
+        let (cq, _, _) = cover(n, &per);
+        let mean = if chains == 0 {
+            0.0
+        } else {
+            cp as f64 / chains as f64
+        };
         println!(
-            "| {t} | {:.3} | {:.3} | {longest} | {} | {} |",
+            "| {t} | {:.3} | {:.3} | {longest} | {mean:.2} | {} | {} |",
             cp as f64 / n as f64,
             cq as f64 / n as f64,
             par.len(),

@@ -8,7 +8,7 @@
 //! persists into it plus what it allocates itself, and the estimate is the largest phase:
 //!
 //! ```text
-//!   peak = base + max over phases of Σ (terms alive in the phase)
+//!   peak = base + max over phases of Σ (terms alive in the phase)   (base: [`base`])
 //!
 //!   forces      electric set-up → electric solve → outputs
 //!   velocities  solver set-up → electric solve → rigid-body solve
@@ -18,8 +18,9 @@
 //!
 //! Memory is counted when it is written: glibc keeps freed memory for reuse, so the peak
 //! resident set is the peak of the memory written and alive, while buffers allocated as
-//! zeros and never written (the Stokes solver's line-multigrid hierarchies and zero state,
-//! unused with the default Fourier solve) cost address space only.
+//! zeros and never written cost address space only. (The Stokes solver's line multigrids,
+//! which only its iterative method uses, are built at that method's first solve; smaller
+//! than glibc's mmap threshold on several ranks, they came from the written heap.)
 //!
 //! Units: bytes. `E` is one field of the electric solver on this rank (ghost width 5), `S`
 //! one field of the Stokes solver (ghost width 2). Counts of Krylov vectors follow the
@@ -31,6 +32,8 @@
 
 use crate::dynamics::stepper::{BodyState, Evaluation};
 use crate::geometry::symmetric_count;
+use crate::operators::iim_stokes::controls::SAMPLES as ARC_SAMPLES;
+use crate::operators::iim_stokes::NQ;
 use crate::physics::electrostatics::geometry::READ_MARGIN;
 use crate::physics::electrostatics::mst::MarkerRecord;
 use crate::physics::electrostatics::GHOST as ELECTRIC_GHOST;
@@ -51,6 +54,20 @@ const MIB: f64 = 1024.0 * 1024.0;
 /// `depsim check` at 256²: 20–23 MiB on 1, 2 and 3 ranks.
 pub const BASE: f64 = 23.0 * MIB;
 
+/// What Open MPI adds to each process's base from three ranks on (one node): `depsim check`
+/// on inputs/examples/chains_256.toml peaks at 22.8 MB on 1 rank, 21.2–23.0 MB on 2, and
+/// 24.4–26.4 MB on 3, 4 and 8 ranks (2026-12-22, `/usr/bin/time -f %M` per rank).
+pub const MPI_PEERS: f64 = 2.5 * MIB;
+
+/// The process base on `ranks` ranks: [`BASE`], and [`MPI_PEERS`] from three ranks on.
+pub fn base(ranks: usize) -> f64 {
+    if ranks >= 3 {
+        BASE + MPI_PEERS
+    } else {
+        BASE
+    }
+}
+
 /// Contraction of one multigrid-preconditioned FGMRES iteration of the Poisson solve: 7
 /// iterations reach a relative residual of 1e-9 on every grid (`depsim bench electric`,
 /// "plain Poisson its"), 0.052 per iteration.
@@ -64,6 +81,26 @@ const POISSON_CONTRACTION: f64 = 0.052;
 /// (docs/robustness.md, "Memory per rank"). Other shapes (an ellipse's operator has a spread spectrum: 25–32 iterations for
 /// a 10:1 ellipse) are counted at the full restart length.
 const CIRCLE_CONTRACTION: f64 = 0.24;
+
+/// Contraction of one iteration of the interface coupling's constraint FGMRES (the body-block
+/// preconditioned control-force system): cold solves to the default fluid tolerance 1e-6
+/// take 9 iterations for the paper's two circles (inputs/default.toml) and 15 for the 256
+/// circles and ellipses of inputs/examples/chains_256.toml (`depsim velocities --json`,
+/// `constraint_iterations`): 0.4 per iteration covers both. The multiblob coupling is
+/// counted at the full restart length.
+const CONSTRAINT_CONTRACTION: f64 = 0.4;
+
+/// Bytes of an owned control point's velocity fit (`iim_stokes::fit::VelocityFit`): two
+/// component fits of about 20 faces within 2.6 cells, 24 bytes each (cell and weight), and
+/// their `NQ` jump coefficients.
+const VELOCITY_FIT_BYTES: f64 = 2.0 * (20.0 * 24.0 + NQ as f64 * F64) + 48.0;
+
+/// Bytes per owned control point of the interface geometry's other tables
+/// (`sharp::geometry`): each body's flux balances (the corrected cells of every column it
+/// crosses, by row kind), the ring plans and rings of interface quantities, and the layout's
+/// index vectors. Measured as 1.2 kB per control point with heaptrack on
+/// inputs/examples/chains_256.toml (4.9 MB for 4128 control points on one rank).
+const SHARP_TABLE_BYTES: f64 = 1200.0;
 
 /// Loosest relative tolerance of an inner Poisson solve
 /// (`ElectricSolver::inner_tolerance`).
@@ -160,7 +197,7 @@ impl Estimate {
 
     /// Peak resident memory per rank, bytes (the base included).
     pub fn peak(&self) -> f64 {
-        BASE + self.peak_phase().bytes()
+        base(self.ranks) + self.peak_phase().bytes()
     }
 }
 
@@ -359,7 +396,7 @@ struct Hydro {
     /// The Fourier factorisations: one banded LU per wavenumber of this rank.
     factors: Term,
     /// The Fourier solve's transpose buffers and spectra (kept from the first solve on),
-    /// the flow and spread-force work fields.
+    /// and the multiblob's flow and spread-force work fields.
     kept: Vec<Term>,
     /// One solution's u, v, p.
     solution: Term,
@@ -372,29 +409,49 @@ struct Hydro {
 impl Hydro {
     fn new(scene: &Scene, z: &Sizes) -> Self {
         let (nx, ny) = (z.nx as f64, z.ny as f64);
-        // `BandedLu` of 3 ny − 1 unknowns, 3 sub- and super-diagonals: 2·3 + 3 + 1 band
-        // columns, 3 multipliers and a pivot index per row.
-        let per_mode = (3.0 * ny - 1.0) * (10.0 + 3.0 + 1.0) * F64;
+        // `BandedLu` of 3 ny − 1 unknowns, 3 sub- and super-diagonals: U's diagonal and
+        // 3 + 3 super-diagonals, 3 multipliers and a 32-bit pivot index per row.
+        let per_mode = (3.0 * ny - 1.0) * (7.0 + 3.0 + 0.5) * F64;
         let factors = term(
             format!("Stokes: Fourier factorisations ({} wavenumbers)", z.modes),
             z.modes as f64 * per_mode,
         );
-        // `fourier::Scratch`: send and receive buffers as large as the largest of the four
-        // transposes, the two force spectra and the three solution spectra of this rank's
-        // rows (complex).
+        // `fourier::Scratch`: send and receive buffers, each reserved at the largest message
+        // of the four transposes, and the rows of this rank's spectra (complex): those of the
+        // right-hand side (f_u, f_v, and with the interface coupling the mass source g),
+        // then, in the same buffer, the three of the solution.
+        let interface = scene.coupling == HydroMethod::Interface;
+        let nf = if interface { 3.0 } else { 2.0 };
         let (cols, rows, modes) = (z.columns as f64, z.rows as f64, z.modes as f64);
-        let transpose = (2.0 * cols * ny)
-            .max(4.0 * rows * (nx / 2.0 + 1.0))
-            .max(6.0 * modes * ny)
-            .max(3.0 * rows * nx);
-        let kept = vec![
+        let half = nx / 2.0 + 1.0;
+        let transpose = [
+            nf * cols * ny,
+            nf * rows * nx,
+            2.0 * nf * rows * half,
+            2.0 * nf * modes * ny,
+            6.0 * modes * ny,
+            6.0 * rows * half,
+            3.0 * rows * nx,
+            3.0 * ny * cols,
+        ]
+        .into_iter()
+        .fold(0.0, f64::max);
+        let mut kept = vec![
             term("Stokes: Fourier transpose buffers", 2.0 * transpose * F64),
-            term("Stokes: Fourier spectra", 5.0 * rows * nx * 2.0 * F64),
-            fields(5.0, z.s, "rigid solve: flow and spread-force work"),
+            term("Stokes: Fourier spectra", 3.0 * rows * nx * 2.0 * F64),
         ];
+        // The flow and right-hand-side fields: the multiblob's stay with the solver from
+        // solve to solve (`HydroSolver::work`), the interface coupling's live in one solve
+        // (`SharpFlow`: the flow, f_u, f_v, g and two velocity fields with the fits' ghosts).
+        let work = fields(5.0, z.s, "rigid solve: flow and spread-force work");
+        let mut during = Vec::new();
+        if interface {
+            during.push(work);
+        } else {
+            kept.push(work);
+        }
         let h = scene.grid.h;
         let opts = HydroOptions::default();
-        let interface = scene.coupling == HydroMethod::Interface;
         // Markers (multiblob) or control points (interface) of every body.
         let markers: Vec<f64> = scene
             .particles
@@ -410,7 +467,14 @@ impl Hydro {
             .collect();
         let total: f64 = markers.iter().sum();
         let unknowns = 2.0 * total + 3.0 * markers.len() as f64;
-        let restart = scene.solver.fluid_restart.min(scene.solver.max_iterations) as f64;
+        let mut restart = scene.solver.fluid_restart.min(scene.solver.max_iterations) as f64;
+        // The basis grows one vector an iteration (`fgmres_core`): with the interface
+        // coupling, at most the iterations its contraction needs.
+        if interface {
+            let rtol = scene.solver.fluid_tolerance;
+            let needed = (rtol.ln() / CONSTRAINT_CONTRACTION.ln()).ceil().max(1.0);
+            restart = restart.min(needed);
+        }
         // `RigidPreconditioner`: each body's 2n x 2n Cholesky factor and 2n x 3 block on its
         // owner, and, while a body's block is built, its sampled mobility beside its factor.
         // Both couplings distribute the bodies, the basis and the markers by slab.
@@ -422,7 +486,8 @@ impl Hydro {
                 .map(|n| (4.0 * n * n + 6.0 * n) * F64)
                 .sum::<f64>();
         let building = markers.iter().fold(0.0f64, |m, n| m.max(4.0 * n * n * F64));
-        let solve = vec![
+        let mut solve = during;
+        solve.extend([
             term(
                 format!(
                     "rigid preconditioner: {} bodies, {total} markers",
@@ -452,8 +517,36 @@ impl Hydro {
                     0.0
                 },
             ),
+            // Interface coupling: each owned control point's velocity fit and the geometry's
+            // tables, and the arc-length series (`ArcLength`: `SAMPLES / 2` coefficient pairs)
+            // of every body this rank reads, for a body placed at random the share
+            // (columns + 2 (R/h + margin)) / nx of the slabs, as the electric curves.
+            term(
+                "interface coupling: velocity fits, balances and rings",
+                if interface {
+                    total * share * (VELOCITY_FIT_BYTES + SHARP_TABLE_BYTES)
+                } else {
+                    0.0
+                },
+            ),
+            term(
+                "interface coupling: arc-length series of the bodies read",
+                if interface {
+                    scene
+                        .particles
+                        .iter()
+                        .map(|p| {
+                            let reach = z.columns as f64
+                                + 2.0 * (p.body.shape.bounding_radius() / h + READ_MARGIN);
+                            (reach / nx).min(1.0) * (ARC_SAMPLES / 2) as f64 * 2.0 * F64
+                        })
+                        .sum::<f64>()
+                } else {
+                    0.0
+                },
+            ),
             fields(3.0, z.s, "rigid solve: the new flow"),
-        ];
+        ]);
         let inertial = vec![
             fields(
                 8.0,
@@ -630,7 +723,7 @@ impl fmt::Display for Estimate {
             Bytes(self.peak()),
             self.ranks,
             phase.name,
-            Bytes(BASE)
+            Bytes(base(self.ranks))
         )?;
         for t in terms.iter().take(3) {
             write!(f, ", {} {}", t.what, Bytes(t.bytes))?;

@@ -6,18 +6,22 @@
 //!
 //! Row `r` is stored as the window of columns `r − kl ..= r + kl + ku`; every row a pivot
 //! search at column `c` can pick (`c ..= c + kl`) covers the columns `c ..= c + kl + ku` the
-//! elimination touches, so an interchange is a swap inside both windows.
+//! elimination touches, so an interchange is a swap inside both windows. Once factorised,
+//! row `r` of U has entries in the columns `r ..= r + kl + ku` only: the factorisation keeps
+//! those `kl + ku + 1` per row (the first `kl` of each window are eliminated), and the
+//! interchanges as 32-bit indices.
 
 #[derive(Debug, Clone)]
 pub struct BandedLu {
     n: usize,
     kl: usize,
     ku: usize,
-    /// `n` windows of `2 kl + ku + 1` entries: U after factorisation.
+    /// While factorising, `n` windows of `2 kl + ku + 1` entries; then U, `n` rows of
+    /// `kl + ku + 1` entries from the diagonal on.
     a: Vec<f64>,
     /// Multipliers, `kl` per column.
     l: Vec<f64>,
-    perm: Vec<usize>,
+    perm: Vec<u32>,
 }
 
 /// A pivot that is exactly zero: the matrix is singular.
@@ -37,6 +41,10 @@ impl BandedLu {
         ku: usize,
         mut row: impl FnMut(usize) -> Vec<(usize, f64)>,
     ) -> Result<Self, Singular> {
+        assert!(
+            u32::try_from(n).is_ok(),
+            "banded LU: {n} unknowns exceed 32-bit row indices"
+        );
         let w = 2 * kl + ku + 1;
         let mut lu = Self {
             n,
@@ -64,7 +72,7 @@ impl BandedLu {
                     p = r;
                 }
             }
-            lu.perm[c] = p;
+            lu.perm[c] = p as u32;
             let end = (c + reach).min(n - 1);
             if p != c {
                 for col in c..=end {
@@ -89,6 +97,13 @@ impl BandedLu {
                 }
             }
         }
+        // Keep each row of U from its diagonal on (rows move towards the front: in place).
+        let wu = kl + ku + 1;
+        for r in 0..n {
+            lu.a.copy_within(r * w + kl..(r + 1) * w, r * wu);
+        }
+        lu.a.truncate(n * wu);
+        lu.a.shrink_to_fit();
         Ok(lu)
     }
 
@@ -100,6 +115,7 @@ impl BandedLu {
         self.n == 0
     }
 
+    /// Position of `(r, c)` in the windows of the factorisation (before U is compacted).
     #[inline]
     fn index(&self, r: usize, c: usize) -> usize {
         r * (2 * self.kl + self.ku + 1) + (c + self.kl - r)
@@ -122,7 +138,7 @@ impl BandedLu {
         let (n, kl) = (self.n, self.kl);
         assert_eq!(b.len(), n, "banded LU: right-hand side length");
         for c in 0..n {
-            b.swap(c, self.perm[c]);
+            b.swap(c, self.perm[c] as usize);
             let bc = b[c];
             let end = (c + kl).min(n - 1);
             for (br, m) in b[c + 1..=end].iter_mut().zip(&self.l[c * kl..]) {
@@ -133,7 +149,7 @@ impl BandedLu {
         let reach = self.kl + self.ku;
         for c in (0..n).rev() {
             let end = (c + reach).min(n - 1);
-            let first = self.index(c, c);
+            let first = c * (reach + 1);
             let upper = &self.a[first + 1..=first + (end - c)];
             let s = upper
                 .iter()
@@ -167,6 +183,9 @@ mod tests {
                 .collect()
         };
         let lu = BandedLu::factor(n, kl, ku, row).unwrap();
+        // U keeps its diagonal and kl + ku super-diagonals per row, L kl multipliers per column.
+        assert_eq!(lu.a.len(), n * (kl + ku + 1));
+        assert_eq!(lu.l.len(), n * kl);
         let x: Vec<[f64; 2]> = (0..n).map(|i| [i as f64, 1.0 - i as f64 * 0.5]).collect();
         let mut b: Vec<[f64; 2]> = (0..n)
             .map(|r| {

@@ -20,7 +20,7 @@ use rustfft::FftPlanner;
 use std::f64::consts::TAU;
 
 /// Samples of the speed for its Fourier series.
-const SAMPLES: usize = 1024;
+pub const SAMPLES: usize = 1024;
 
 /// The arc-length function of a shape.
 #[derive(Debug, Clone)]

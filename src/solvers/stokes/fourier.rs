@@ -77,18 +77,17 @@ pub struct FourierStokes {
 /// Buffers reused from solve to solve (a solve allocates nothing once they have grown).
 #[derive(Default)]
 struct Scratch {
+    /// The all-to-alls' buffers, reserved at the largest of the four transposes (growing
+    /// them one transpose at a time would double their capacity for a few more values).
     send: Vec<f64>,
     recv: Vec<f64>,
-    /// Rows of (f_u, f_v, g), then their spectra, `nr × nx` each (`sg` empty without g).
-    su: Vec<C>,
-    sv: Vec<C>,
-    sg: Vec<C>,
+    /// Rows of (f_u, f_v[, g]) and their spectra, `nr × nx` each; once those are sent to
+    /// the wavenumber slabs, the rows of the (u, p, v) spectra, `3 nr × nx`.
+    spec: Vec<C>,
     /// One wavenumber's right-hand side / solution pairs, and the mean mode's parts.
     b: Vec<[f64; 2]>,
     mean: [Vec<C>; 6],
     column: Vec<f64>,
-    /// Rows of (u, p, v) spectra, `3 nr × nx`.
-    spec: Vec<C>,
 }
 
 impl fmt::Debug for FourierStokes {
@@ -303,6 +302,25 @@ impl FourierStokes {
         // Fields carried through the transforms: (f_u, f_v[, g]).
         let nf = if g.is_some() { 3 } else { 2 };
         let mut sc = vec![0; ranks];
+        // The largest message of the four transposes, sent or received: (f_u, f_v[, g]) by
+        // column and row, their spectra by row and wavenumber, (û, p̂, v̂) by wavenumber and
+        // row, (u, p, v) by row and column.
+        let largest = [
+            nf * my_cols.len() * ny,
+            nf * nr * nx,
+            2 * nf * nr * (nx / 2 + 1),
+            2 * nf * nm * ny,
+            6 * nm * ny,
+            6 * nr * (nx / 2 + 1),
+            3 * nr * nx,
+            3 * ny * my_cols.len(),
+        ]
+        .into_iter()
+        .max()
+        .unwrap_or(0);
+        for buf in [&mut sc_.send, &mut sc_.recv] {
+            buf.reserve_exact(largest.saturating_sub(buf.len()));
+        }
 
         // Column slabs → row slabs: (fu, fv, g) of rows j < ny (row 0 of v is a wall: zero).
         sc_.send.clear();
@@ -322,24 +340,25 @@ impl FourierStokes {
         }
         let rc: Vec<usize> = self.cols.iter().map(|c| nf * c.len() * nr).collect();
         comm.all_to_all_f64_into(&sc_.send, &sc, &rc, &mut sc_.recv);
-        sc_.su.resize(nr * nx, zero);
-        sc_.sv.resize(nr * nx, zero);
-        sc_.sg.resize(if nf == 3 { nr * nx } else { 0 }, zero);
-        // Received in the order of columns i (all ranks' columns in turn), then row.
-        let (recv, su, sv, sg) = (&sc_.recv, &mut sc_.su, &mut sc_.sv, &mut sc_.sg);
-        tiled(nx, nr, |i, jl| {
-            let o = nf * (i * nr + jl);
-            su[jl * nx + i] = C::new(recv[o], 0.0);
-            sv[jl * nx + i] = C::new(recv[o + 1], 0.0);
-            if nf == 3 {
-                sg[jl * nx + i] = C::new(recv[o + 2], 0.0);
-            }
-        });
+        // Every value of the rows (and later of the spectra) is written before it is read.
+        sc_.spec.resize(nf * nr * nx, zero);
+        {
+            // Received in the order of columns i (all ranks' columns in turn), then row.
+            let (recv, rows) = (&sc_.recv, &mut sc_.spec[..nf * nr * nx]);
+            let (su, rest) = rows.split_at_mut(nr * nx);
+            let (sv, sg) = rest.split_at_mut(nr * nx);
+            tiled(nx, nr, |i, jl| {
+                let o = nf * (i * nr + jl);
+                su[jl * nx + i] = C::new(recv[o], 0.0);
+                sv[jl * nx + i] = C::new(recv[o + 1], 0.0);
+                if nf == 3 {
+                    sg[jl * nx + i] = C::new(recv[o + 2], 0.0);
+                }
+            });
+        }
         if nr > 0 {
-            self.forward.process(&mut sc_.su);
-            self.forward.process(&mut sc_.sv);
-            if nf == 3 {
-                self.forward.process(&mut sc_.sg);
+            for part in sc_.spec[..nf * nr * nx].chunks_exact_mut(nr * nx) {
+                self.forward.process(part);
             }
         }
 
@@ -350,7 +369,10 @@ impl FourierStokes {
             let start = sc_.send.len();
             let (k0, nk) = (modes.start, modes.len());
             sc_.send.resize(start + 2 * nf * nr * nk, 0.0);
-            let (send, su, sv, sg) = (&mut sc_.send[start..], &sc_.su, &sc_.sv, &sc_.sg);
+            let rows = &sc_.spec[..nf * nr * nx];
+            let (su, rest) = rows.split_at(nr * nx);
+            let (sv, sg) = rest.split_at(nr * nx);
+            let send = &mut sc_.send[start..];
             tiled(nk, nr, |kl, jl| {
                 let o = 2 * nf * (kl * nr + jl);
                 let i = jl * nx + k0 + kl;

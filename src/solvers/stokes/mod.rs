@@ -124,16 +124,37 @@ pub enum StokesMethod {
 pub struct StokesSolver {
     pub method: StokesMethod,
     fourier: FourierStokes,
-    mg_u: LineMultigrid,
-    mg_v: LineMultigrid,
-    mg_p: LineMultigrid,
+    /// The line multigrids of u, v and p that precondition `StokesMethod::Multigrid`, built
+    /// at its first solve: the default Fourier solve never uses them (three hierarchies of
+    /// fields, a few fields' worth of memory per rank).
+    multigrid: Option<Box<LineMultigrids>>,
     poiseuille: Vec<f64>,
     /// `c` of `(c − Δ) u + ∇p = f`: 0 for steady Stokes, `ρh²/(μΔt)` times the implicit
     /// time-derivative weight in a Navier–Stokes step.
     shift: f64,
     pub net_flux: NetFlux,
     pub params: KrylovParams,
-    zero: StokesVec,
+    /// Layouts of u, v and p (a zero state is made from them when asked for).
+    layouts: [Arc<Layout>; 3],
+}
+
+/// The projection preconditioner's line multigrids (velocity ones with the shift).
+#[derive(Debug)]
+struct LineMultigrids {
+    u: LineMultigrid,
+    v: LineMultigrid,
+    p: LineMultigrid,
+}
+
+impl LineMultigrids {
+    fn new(layouts: &[Arc<Layout>; 3], shift: f64) -> Self {
+        let [lu, lv, lp] = layouts.clone();
+        Self {
+            u: LineMultigrid::new(lu, ColumnBc::DirichletHalf, shift),
+            v: LineMultigrid::new(lv, ColumnBc::DirichletNode, shift),
+            p: LineMultigrid::new(lp, ColumnBc::Neumann, 0.0),
+        }
+    }
 }
 
 impl StokesSolver {
@@ -141,11 +162,6 @@ impl StokesSolver {
         let lu = slab.layout(Stagger::FaceX, GHOST, true)?;
         let lv = slab.layout(Stagger::FaceY, GHOST, true)?;
         let lp = slab.layout(Stagger::Cell, GHOST, true)?;
-        let zero = StokesVec {
-            u: Field::zeros(lu.clone()),
-            v: Field::zeros(lv.clone()),
-            p: Field::zeros(lp.clone()),
-        };
         let cols = (0..lu.ranks()).map(|r| lu.owned_x_of(r)).collect();
         // Every nonzero wavenumber's MAC system is nonsingular (inf-sup stable, no pressure
         // constant); a zero pivot would be a bug, not bad input.
@@ -154,9 +170,7 @@ impl StokesSolver {
         Ok(Self {
             method: StokesMethod::Fourier,
             fourier,
-            mg_u: LineMultigrid::new(lu, ColumnBc::DirichletHalf, 0.0),
-            mg_v: LineMultigrid::new(lv, ColumnBc::DirichletNode, 0.0),
-            mg_p: LineMultigrid::new(lp, ColumnBc::Neumann, 0.0),
+            multigrid: None,
             poiseuille: mac::poiseuille_profile(slab.grid.ny),
             shift: 0.0,
             net_flux,
@@ -166,7 +180,7 @@ impl StokesSolver {
                 max_iters: 200,
                 restart: 60,
             },
-            zero,
+            layouts: [lu, lv, lp],
         })
     }
 
@@ -190,16 +204,23 @@ impl StokesSolver {
             .fourier
             .reshifted(c)
             .expect("a shifted MAC Stokes system is nonsingular");
-        let (lu, lv) = (self.zero.u.layout().clone(), self.zero.v.layout().clone());
-        self.mg_u = LineMultigrid::new(lu, ColumnBc::DirichletHalf, c);
-        self.mg_v = LineMultigrid::new(lv, ColumnBc::DirichletNode, c);
-        self.poiseuille = mac::shifted_poiseuille_profile(self.zero.u.ny(), c);
+        if let Some(mg) = self.multigrid.as_mut() {
+            let [lu, lv, _] = self.layouts.clone();
+            mg.u = LineMultigrid::new(lu, ColumnBc::DirichletHalf, c);
+            mg.v = LineMultigrid::new(lv, ColumnBc::DirichletNode, c);
+        }
+        self.poiseuille = mac::shifted_poiseuille_profile(self.layouts[0].ny, c);
         self.shift = c;
     }
 
     /// A zero state shaped for this solver.
     pub fn zeros(&self) -> StokesVec {
-        self.zero.clone()
+        let [lu, lv, lp] = self.layouts.clone();
+        StokesVec {
+            u: Field::zeros(lu),
+            v: Field::zeros(lv),
+            p: Field::zeros(lp),
+        }
     }
 
     /// `y = A x` for the saddle-point operator.
@@ -253,8 +274,12 @@ impl StokesSolver {
                 zero_wall_rows(&mut b.v);
                 zero_wall_rows(&mut x.v);
                 let space = StokesSpace { comm };
-                let (mg_u, mg_v, mg_p) = (&mut self.mg_u, &mut self.mg_v, &mut self.mg_p);
                 let c = self.shift;
+                let layouts = &self.layouts;
+                let mg = self
+                    .multigrid
+                    .get_or_insert_with(|| Box::new(LineMultigrids::new(layouts, c)));
+                let (mg_u, mg_v, mg_p) = (&mut mg.u, &mut mg.v, &mut mg.p);
                 fgmres(
                     &space,
                     |v, w| apply_operator(comm, c, v, w),

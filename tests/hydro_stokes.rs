@@ -111,6 +111,15 @@ fn stokes_solver_is_exact_and_grid_independent() {
         its[1] <= its[0] + 4,
         "iterations grow with the grid: {its:?}"
     );
+    // An odd number of columns: the direct solve's real transforms take the complex path.
+    for c in [0.0, 10.0] {
+        let (_, err, res) = manufactured(comm, 45, 30, StokesMethod::Fourier, c);
+        println!("fourier 45x30, shift {c}: relative error {err:.2e}, residual {res:.1e}");
+        assert!(
+            err < 1e-10 && res < 1e-12,
+            "45x30, shift {c}: error {err}, residual {res}"
+        );
+    }
     mass_source_is_recovered(comm);
     let c: Vec<usize> = [64, 256].iter().map(|&n| poisson_cycles(comm, n)).collect();
     println!("line multigrid V-cycles to 1e-10: {c:?}");

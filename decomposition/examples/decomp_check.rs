@@ -131,6 +131,26 @@ fn main() {
         failures.push("set_owned_from_global does not invert gather_global".into());
     }
 
+    // Personalised exchange: rank r sends r + s + 1 values `1000 r + s + i/8` to rank s; the
+    // swapping form receives what the copying one does.
+    let (me, p) = (comm.rank(), comm.size());
+    let send_counts: Vec<usize> = (0..p).map(|s| me + s + 1).collect();
+    let recv_counts: Vec<usize> = (0..p).map(|r| r + me + 1).collect();
+    let mut send: Vec<f64> = (0..p)
+        .flat_map(|s| (0..me + s + 1).map(move |i| (1000 * me + s) as f64 + i as f64 / 8.0))
+        .collect();
+    let copied = comm.all_to_all_f64(&send, &send_counts, &recv_counts);
+    let expect: Vec<f64> = (0..p)
+        .flat_map(|r| (0..r + me + 1).map(move |i| (1000 * r + me) as f64 + i as f64 / 8.0))
+        .collect();
+    let mut swapped = vec![-1.0; 3];
+    comm.all_to_all_f64_swap(&mut send, &send_counts, &recv_counts, &mut swapped);
+    if copied != expect || swapped != expect {
+        failures.push(format!(
+            "all_to_all: copied {copied:?}, swapped {swapped:?}, want {expect:?}"
+        ));
+    }
+
     // Deterministic reductions: sums of values spanning many magnitudes (order-sensitive).
     let noisy = Field::from_fn(layout.clone(), |i, j| {
         ((i * 7 + j * 3) as f64).sin() * 10f64.powi(((i + j) % 9) as i32 - 4)

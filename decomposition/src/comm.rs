@@ -354,6 +354,33 @@ impl Comm {
         self.all_to_all_into(send, send_counts, recv_counts, recv)
     }
 
+    /// [`Comm::all_to_all_f64_into`] that may take the send buffer: afterwards `recv` holds
+    /// the received blocks and `send` a buffer of unspecified length and contents. On one
+    /// rank what is received is what is sent, so the two buffers are swapped instead of
+    /// copied; for callers that refill `send` before its next use (the transposes of a
+    /// solve), the code path is the same on any number of ranks.
+    pub fn all_to_all_f64_swap(
+        &self,
+        send: &mut Vec<f64>,
+        send_counts: &[usize],
+        recv_counts: &[usize],
+        recv: &mut Vec<f64>,
+    ) {
+        if self.size == 1 {
+            assert!(
+                send_counts.len() == 1 && recv_counts.len() == 1,
+                "all_to_all: one count per rank"
+            );
+            assert!(
+                send.len() == send_counts[0] && recv_counts[0] == send_counts[0],
+                "all_to_all: send length"
+            );
+            std::mem::swap(send, recv);
+            return;
+        }
+        self.all_to_all_into(send, send_counts, recv_counts, recv)
+    }
+
     /// [`Comm::all_to_all_f64`] for any MPI element type (ids, counts, ...).
     pub fn all_to_all<T: Equivalence + Copy + Default>(
         &self,

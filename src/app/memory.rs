@@ -356,7 +356,7 @@ impl Electric {
 
 /// Terms of the rigid-body Stokes solver (`physics::hydrodynamics`, `solvers::stokes`).
 struct Hydro {
-    /// The Fourier factorisations: one banded LU per wavenumber of this rank.
+    /// The Fourier factorisations: one block LDLᵀ per wavenumber of this rank.
     factors: Term,
     /// The Fourier solve's transpose buffers and spectra (kept from the first solve on),
     /// the flow and spread-force work fields.
@@ -372,24 +372,27 @@ struct Hydro {
 impl Hydro {
     fn new(scene: &Scene, z: &Sizes) -> Self {
         let (nx, ny) = (z.nx as f64, z.ny as f64);
-        // `BandedLu` of 3 ny − 1 unknowns, 3 sub- and super-diagonals: 2·3 + 3 + 1 band
-        // columns, 3 multipliers and a pivot index per row.
-        let per_mode = (3.0 * ny - 1.0) * (10.0 + 3.0 + 1.0) * F64;
+        // `fourier::ModeSystem`: one symmetric 3 × 3 inverse (6 values) per cell row.
+        let per_mode = ny * 6.0 * F64;
         let factors = term(
             format!("Stokes: Fourier factorisations ({} wavenumbers)", z.modes),
             z.modes as f64 * per_mode,
         );
         // `fourier::Scratch`: send and receive buffers as large as the largest of the four
-        // transposes, the two force spectra and the three solution spectra of this rank's
-        // rows (complex).
+        // transposes (with the mass source: three fields), a tile of 8 rows of three real
+        // fields, one wavenumber's right-hand side and the mean mode's six columns (complex)
+        // with its real work column.
         let (cols, rows, modes) = (z.columns as f64, z.rows as f64, z.modes as f64);
-        let transpose = (2.0 * cols * ny)
-            .max(4.0 * rows * (nx / 2.0 + 1.0))
+        let transpose = (3.0 * cols * ny)
+            .max(6.0 * rows * (nx / 2.0 + 1.0))
             .max(6.0 * modes * ny)
             .max(3.0 * rows * nx);
         let kept = vec![
             term("Stokes: Fourier transpose buffers", 2.0 * transpose * F64),
-            term("Stokes: Fourier spectra", 5.0 * rows * nx * 2.0 * F64),
+            term(
+                "Stokes: Fourier row tile and wavenumber vectors",
+                (3.0 * 8.0 * nx + (6.0 + 12.0 + 1.0) * ny) * F64,
+            ),
             fields(5.0, z.s, "rigid solve: flow and spread-force work"),
         ];
         let h = scene.grid.h;

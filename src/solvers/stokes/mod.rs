@@ -124,9 +124,10 @@ pub enum StokesMethod {
 pub struct StokesSolver {
     pub method: StokesMethod,
     fourier: FourierStokes,
-    mg_u: LineMultigrid,
-    mg_v: LineMultigrid,
-    mg_p: LineMultigrid,
+    /// The line multigrids (u, v, p) of the `Multigrid` method's preconditioner, built at
+    /// its first solve: the default Fourier method never needs them, and their levels'
+    /// fields would hold several grids' worth of memory.
+    mg: Option<Box<[LineMultigrid; 3]>>,
     poiseuille: Vec<f64>,
     /// `c` of `(c − Δ) u + ∇p = f`: 0 for steady Stokes, `ρh²/(μΔt)` times the implicit
     /// time-derivative weight in a Navier–Stokes step.
@@ -143,8 +144,8 @@ impl StokesSolver {
         let lp = slab.layout(Stagger::Cell, GHOST, true)?;
         let zero = StokesVec {
             u: Field::zeros(lu.clone()),
-            v: Field::zeros(lv.clone()),
-            p: Field::zeros(lp.clone()),
+            v: Field::zeros(lv),
+            p: Field::zeros(lp),
         };
         let cols = (0..lu.ranks()).map(|r| lu.owned_x_of(r)).collect();
         // Every nonzero wavenumber's MAC system is nonsingular (inf-sup stable, no pressure
@@ -154,9 +155,7 @@ impl StokesSolver {
         Ok(Self {
             method: StokesMethod::Fourier,
             fourier,
-            mg_u: LineMultigrid::new(lu, ColumnBc::DirichletHalf, 0.0),
-            mg_v: LineMultigrid::new(lv, ColumnBc::DirichletNode, 0.0),
-            mg_p: LineMultigrid::new(lp, ColumnBc::Neumann, 0.0),
+            mg: None,
             poiseuille: mac::poiseuille_profile(slab.grid.ny),
             shift: 0.0,
             net_flux,
@@ -176,7 +175,8 @@ impl StokesSolver {
     }
 
     /// Makes the operator `(c − Δ) u + ∇p` (`c ≥ 0`, finite): refactorises the Fourier
-    /// systems, rebuilds the velocity multigrid and the net-flux profile. Nothing happens
+    /// systems, drops the line multigrids (rebuilt with `c` at the next multigrid solve) and
+    /// rebuilds the net-flux profile. Nothing happens
     /// when `c` is the current shift.
     pub fn set_shift(&mut self, c: f64) {
         assert!(
@@ -190,9 +190,7 @@ impl StokesSolver {
             .fourier
             .reshifted(c)
             .expect("a shifted MAC Stokes system is nonsingular");
-        let (lu, lv) = (self.zero.u.layout().clone(), self.zero.v.layout().clone());
-        self.mg_u = LineMultigrid::new(lu, ColumnBc::DirichletHalf, c);
-        self.mg_v = LineMultigrid::new(lv, ColumnBc::DirichletNode, c);
+        self.mg = None;
         self.poiseuille = mac::shifted_poiseuille_profile(self.zero.u.ny(), c);
         self.shift = c;
     }
@@ -253,8 +251,16 @@ impl StokesSolver {
                 zero_wall_rows(&mut b.v);
                 zero_wall_rows(&mut x.v);
                 let space = StokesSpace { comm };
-                let (mg_u, mg_v, mg_p) = (&mut self.mg_u, &mut self.mg_v, &mut self.mg_p);
                 let c = self.shift;
+                let zero = &self.zero;
+                let [mg_u, mg_v, mg_p] = &mut **self.mg.get_or_insert_with(|| {
+                    // The velocity hierarchies carry the shift; the pressure Poisson one not.
+                    Box::new([
+                        LineMultigrid::new(zero.u.layout().clone(), ColumnBc::DirichletHalf, c),
+                        LineMultigrid::new(zero.v.layout().clone(), ColumnBc::DirichletNode, c),
+                        LineMultigrid::new(zero.p.layout().clone(), ColumnBc::Neumann, 0.0),
+                    ])
+                });
                 fgmres(
                     &space,
                     |v, w| apply_operator(comm, c, v, w),

@@ -393,7 +393,7 @@ impl Electric {
 
 /// Terms of the rigid-body Stokes solver (`physics::hydrodynamics`, `solvers::stokes`).
 struct Hydro {
-    /// The Fourier factorisations: one banded LU per wavenumber of this rank.
+    /// The Fourier factorisations: one block LDLᵀ per wavenumber of this rank.
     factors: Term,
     /// The Fourier solve's transpose buffers and spectra (kept from the first solve on),
     /// and the multiblob's flow and spread-force work fields.
@@ -409,36 +409,28 @@ struct Hydro {
 impl Hydro {
     fn new(scene: &Scene, z: &Sizes) -> Self {
         let (nx, ny) = (z.nx as f64, z.ny as f64);
-        // `BandedLu` of 3 ny − 1 unknowns, 3 sub- and super-diagonals: U's diagonal and
-        // 3 + 3 super-diagonals, 3 multipliers and a 32-bit pivot index per row.
-        let per_mode = (3.0 * ny - 1.0) * (7.0 + 3.0 + 0.5) * F64;
+        // `fourier::ModeSystem`: one symmetric 3 × 3 inverse (6 values) per cell row.
+        let per_mode = ny * 6.0 * F64;
         let factors = term(
             format!("Stokes: Fourier factorisations ({} wavenumbers)", z.modes),
             z.modes as f64 * per_mode,
         );
-        // `fourier::Scratch`: send and receive buffers, each reserved at the largest message
-        // of the four transposes, and the rows of this rank's spectra (complex): those of the
-        // right-hand side (f_u, f_v, and with the interface coupling the mass source g),
-        // then, in the same buffer, the three of the solution.
+        // `fourier::Scratch`: send and receive buffers as large as the largest of the four
+        // transposes (with the mass source: three fields), a tile of 8 rows of three real
+        // fields, one wavenumber's right-hand side and the mean mode's six columns (complex)
+        // with its real work column.
         let interface = scene.coupling == HydroMethod::Interface;
-        let nf = if interface { 3.0 } else { 2.0 };
         let (cols, rows, modes) = (z.columns as f64, z.rows as f64, z.modes as f64);
-        let half = nx / 2.0 + 1.0;
-        let transpose = [
-            nf * cols * ny,
-            nf * rows * nx,
-            2.0 * nf * rows * half,
-            2.0 * nf * modes * ny,
-            6.0 * modes * ny,
-            6.0 * rows * half,
-            3.0 * rows * nx,
-            3.0 * ny * cols,
-        ]
-        .into_iter()
-        .fold(0.0, f64::max);
+        let transpose = (3.0 * cols * ny)
+            .max(6.0 * rows * (nx / 2.0 + 1.0))
+            .max(6.0 * modes * ny)
+            .max(3.0 * rows * nx);
         let mut kept = vec![
             term("Stokes: Fourier transpose buffers", 2.0 * transpose * F64),
-            term("Stokes: Fourier spectra", 3.0 * rows * nx * 2.0 * F64),
+            term(
+                "Stokes: Fourier row tile and wavenumber vectors",
+                (3.0 * 8.0 * nx + (6.0 + 12.0 + 1.0) * ny) * F64,
+            ),
         ];
         // The flow and right-hand-side fields: the multiblob's stay with the solver from
         // solve to solve (`HydroSolver::work`), the interface coupling's live in one solve

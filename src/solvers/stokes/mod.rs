@@ -112,7 +112,7 @@ pub struct StokesReport {
 /// How [`StokesSolver::solve`] solves.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum StokesMethod {
-    /// Exact: Fourier in x, banded LU per wavenumber ([`fourier`]). One solve costs a few
+    /// Exact: Fourier in x, a block LDLᵀ solve per wavenumber ([`fourier`]). One solve costs a few
     /// transforms and all-to-alls.
     Fourier,
     /// FGMRES with the projection preconditioner on line multigrid, to `params.rtol`.
@@ -190,7 +190,8 @@ impl StokesSolver {
     }
 
     /// Makes the operator `(c − Δ) u + ∇p` (`c ≥ 0`, finite): refactorises the Fourier
-    /// systems, rebuilds the velocity multigrid and the net-flux profile. Nothing happens
+    /// systems, drops the line multigrids (rebuilt with `c` at the next multigrid solve) and
+    /// rebuilds the net-flux profile. Nothing happens
     /// when `c` is the current shift.
     pub fn set_shift(&mut self, c: f64) {
         assert!(

@@ -43,7 +43,7 @@ run() { # LABEL BINARY SEED TIME_LINES -> "wall steps evaluations chained mean"
   fi
   local line steps evals
   # The run's log: out/run.log, or its standard output for binaries that wrote none.
-  line=$({ cat "$dir/out/run.log" 2>/dev/null || true; cat "$dir/log"; } | grep -m 1 "finished at")
+  line=$({ cat "$dir/out/run.log" 2>/dev/null || true; cat "$dir/log"; } | awk '/finished at/ && !f {print; f = 1}')
   steps=$(echo "$line" | sed -E 's/.*: ([0-9]+) steps.*/\1/')
   evals=$(echo "$line" | sed -E 's/.*, ([0-9]+) coupled evaluations.*/\1/')
   "$measure" "$dir/scene.toml" "$dir/out/trajectories.csv" > "$dir/chains.md"

@@ -16,7 +16,7 @@ mod particles;
 pub mod raw;
 mod read;
 mod validate;
-pub use validate::{DEFAULT_TOLERANCE_CELLS, MAX_FREQUENCY};
+pub use validate::{DEFAULT_DISPLACEMENT_CELLS, DEFAULT_TOLERANCE_CELLS, MAX_FREQUENCY};
 
 pub use error::{SceneError, SceneErrors};
 

@@ -290,6 +290,12 @@ fn coupling(f: Option<&RawFluid>) -> HydroMethod {
 /// Default local error tolerance per step, in cells.
 pub const DEFAULT_TOLERANCE_CELLS: f64 = 5e-2;
 
+/// Default displacement bound per step, in cells. It is the step control that keeps case 2c
+/// within 0.1° of a quarter-step reference when the steps are free (no field outputs): there
+/// 1, 1.5 and 2 cells give 0.11°, 0.19° and 0.20°, and a tighter error tolerance in its
+/// place costs more evaluations for the same accuracy (docs/dynamics.md).
+pub const DEFAULT_DISPLACEMENT_CELLS: f64 = 0.5;
+
 fn time(c: &mut Checker, t: Option<&RawTime>, grid: Option<&Grid>) -> Option<TimeParams> {
     let h = grid.map(|g| g.h);
     let empty = RawTime::default();
@@ -300,7 +306,12 @@ fn time(c: &mut Checker, t: Option<&RawTime>, grid: Option<&Grid>) -> Option<Tim
         Some(v) => c.positive("time.max_step", v, " s"),
         None => Some(f64::INFINITY),
     };
-    let disp = c.positive_or("time.max_displacement", t.max_displacement, 0.5, " cells");
+    let disp = c.positive_or(
+        "time.max_displacement",
+        t.max_displacement,
+        DEFAULT_DISPLACEMENT_CELLS,
+        " cells",
+    );
     // A large displacement, rotation or tolerance bound is allowed: it switches that
     // control off (the convergence tests step at a fixed size that way).
     let rot = c.positive_or("time.max_rotation", t.max_rotation, 2.0, " degrees");

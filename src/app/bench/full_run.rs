@@ -13,7 +13,9 @@ use crate::app::commands::simulate::simulate;
 use crate::app::log::Log;
 use crate::app::summary::line_angle;
 use crate::dynamics::stepper::BodyState;
-use crate::scene::{Limits, Scene, DEFAULT_TOLERANCE_CELLS, MIN_COLUMNS_PER_RANK};
+use crate::scene::{
+    Limits, Scene, DEFAULT_DISPLACEMENT_CELLS, DEFAULT_TOLERANCE_CELLS, MIN_COLUMNS_PER_RANK,
+};
 use decomposition::Comm;
 use std::fmt::Write;
 use std::time::Instant;
@@ -25,9 +27,8 @@ macro_rules! w {
 /// End time of the benchmark run, s.
 const END: f64 = 2.0;
 
-/// The former default step cap (s) and the displacement bound's default (cells).
+/// The former default step cap (s).
 const FORMER_MAX_STEP: f64 = 0.05;
-const DEFAULT_DISPLACEMENT_CELLS: f64 = 0.5;
 
 /// The step control of one run.
 #[derive(Debug, Clone, Copy)]
@@ -154,7 +155,7 @@ pub fn full_run(comm: &Comm, cells: &[usize]) -> Result<(String, Vec<ParetoPoint
     let mid = coarse[coarse.len() / 2];
     let mut runs = Vec::new();
     let grids = "grid refinement, default stepping";
-    let adams = "adams, displacement bound 1, 0.5, 0.25 cells at the middle grid";
+    let adams = "adams, displacement bound doubled, default, halved at the middle grid";
     let heun = "heun (former default), max_step 0.1, 0.05, 0.025 s at the middle grid";
     for &n in coarse {
         runs.push((grids, one(comm, n, default)?));

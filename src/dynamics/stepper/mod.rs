@@ -14,8 +14,8 @@
 //! the outputs), measures its local error in metres (`max_k` of the position error and of the
 //! angle error times the particle's reach, rotation-invariant shapes' angles not controlled),
 //! accepts a step when `err ≤ tolerance`, and caps each step by `max_step`, by the
-//! displacement bound (`|Δc| ≤ max_displacement`, a fraction of a cell, which also bounds how
-//! far boundary markers move into the neighbouring slab), by the rotation bound
+//! displacement bound (`|Δc| ≤ max_displacement`, a fraction of a cell by default; markers and
+//! warm starts reach their new owners for any displacement), by the rotation bound
 //! (`|Δα| ≤ max_rotation`) and by the model's own limit (the Navier–Stokes CFL bound). A trial
 //! state that the model refuses (particles pushed into each other by a far too long step) is a
 //! rejected step, up to [`MAX_FAILED_TRIALS`] times in a row; a step below `min_step` is an

@@ -395,7 +395,7 @@ impl Electric {
 struct Hydro {
     /// The Fourier factorisations: one block LDLᵀ per wavenumber of this rank.
     factors: Term,
-    /// The Fourier solve's transpose buffers and spectra (kept from the first solve on),
+    /// The Fourier solve's transpose buffers and row tile (kept from the first solve on),
     /// and the multiblob's flow and spread-force work fields.
     kept: Vec<Term>,
     /// One solution's u, v, p.

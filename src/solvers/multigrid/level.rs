@@ -37,12 +37,19 @@ pub struct Level {
 /// (its halo filled) or a [`Window`].
 pub trait CoarseValues {
     fn at(&self, i: isize, j: isize) -> f64;
+    /// Rows `0..ny` of column `i`.
+    fn column_rows(&self, i: isize, ny: usize) -> &[f64];
 }
 
 impl CoarseValues for Field {
     #[inline(always)]
     fn at(&self, i: isize, j: isize) -> f64 {
         self[(i, j)]
+    }
+    #[inline(always)]
+    fn column_rows(&self, i: isize, ny: usize) -> &[f64] {
+        let g = self.layout().ghost;
+        &self.column(i)[g..g + ny]
     }
 }
 
@@ -59,6 +66,11 @@ impl CoarseValues for Window {
     #[inline(always)]
     fn at(&self, i: isize, j: isize) -> f64 {
         self.values[(i as usize - self.x0) * self.ny + j as usize]
+    }
+    #[inline(always)]
+    fn column_rows(&self, i: isize, ny: usize) -> &[f64] {
+        let s = (i as usize - self.x0) * self.ny;
+        &self.values[s..s + ny]
     }
 }
 
@@ -241,8 +253,9 @@ impl Extent {
         }
     }
 
-    /// Coarse value at `(ic, jc)` with boundary reflection for one cell outside the level.
-    #[inline(always)]
+    /// Coarse value at `(ic, jc)` with boundary reflection for one cell outside the level
+    /// (the pointwise definition that [`Self::prolong_add`] evaluates column by column).
+    #[cfg(test)]
     fn coarse_value(&self, c: &impl CoarseValues, ic: isize, jc: isize) -> f64 {
         let (nx, ny) = (self.nx as isize, self.ny as isize);
         let mut sign = 1.0;
@@ -264,20 +277,120 @@ impl Extent {
 
     /// `fine += P coarse` (bilinear) on the fine field's owned cells; `self` is the coarse
     /// level and `coarse` must hold every coarse cell the owned fine cells touch
-    /// ([`prolongation_reads`]).
+    /// ([`prolongation_reads`]). Column by column: the two coarse columns a fine column reads
+    /// are taken once, with their reflection signs (the values and their order are those of
+    /// [`Self::coarse_value`], so the result is the same to the bit).
     pub fn prolong_add(&self, coarse: &impl CoarseValues, fine: &mut Field, ny_f: usize) {
+        let (nx, ny) = (self.nx as isize, self.ny as isize);
+        assert!(
+            ny_f <= 2 * self.ny,
+            "prolongation onto more than twice the rows"
+        );
+        let ys = self.y_reflect();
+        // A column one cell outside the level in x is the negated edge column.
+        let column = |ic: isize| -> (&[f64], f64) {
+            if ic < 0 {
+                (coarse.column_rows(0, self.ny), -1.0)
+            } else if ic >= nx {
+                (coarse.column_rows(nx - 1, self.ny), -1.0)
+            } else {
+                (coarse.column_rows(ic, self.ny), 1.0)
+            }
+        };
+        let g = fine.layout().ghost;
         for i in fine.owned_x() {
             let i = i as isize;
             let ic = i.div_euclid(2);
             let io = if i % 2 == 0 { ic - 1 } else { ic + 1 };
-            for j in 0..ny_f as isize {
-                let jc = j.div_euclid(2);
-                let jo = if j % 2 == 0 { jc - 1 } else { jc + 1 };
-                let v = 0.5625 * self.coarse_value(coarse, ic, jc)
-                    + 0.1875
-                        * (self.coarse_value(coarse, io, jc) + self.coarse_value(coarse, ic, jo))
-                    + 0.0625 * self.coarse_value(coarse, io, jo);
-                fine[(i, j)] += v;
+            let ((a, sa), (b, sb)) = (column(ic), column(io));
+            let out = &mut fine.column_mut(i)[g..g + ny_f];
+            for (j, f) in out.iter_mut().enumerate() {
+                let jc = j / 2;
+                let jo = if j % 2 == 0 {
+                    jc as isize - 1
+                } else {
+                    jc as isize + 1
+                };
+                let (jo, s) = if jo < 0 {
+                    (0, ys)
+                } else if jo >= ny {
+                    (ny as usize - 1, ys)
+                } else {
+                    (jo as usize, 1.0)
+                };
+                let v = 0.5625 * (sa * a[jc])
+                    + 0.1875 * ((sb * b[jc]) + (sa * s) * a[jo])
+                    + 0.0625 * ((sb * s) * b[jo]);
+                *f += v;
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use decomposition::{Partition, Stagger};
+    use std::sync::Arc;
+
+    /// The column-wise prolongation adds exactly (to the bit) the pointwise bilinear
+    /// interpolation with the reflections of `coarse_value`, on every fine cell, edge columns
+    /// and rows included, for both y-boundaries and from a field or a window.
+    #[test]
+    fn prolongation_by_columns_is_the_pointwise_one() {
+        let (nx, ny) = (6, 5);
+        let coarse_part = Partition::new(nx, 1, 1).unwrap();
+        let fine_part = Partition::new(2 * nx, 1, 1).unwrap();
+        let lc = Arc::new(Layout::new(&coarse_part, 0, ny, Stagger::Cell, 1, false).unwrap());
+        let lf = Arc::new(Layout::new(&fine_part, 0, 2 * ny, Stagger::Cell, 1, false).unwrap());
+        let mut coarse = Field::zeros(lc);
+        for i in 0..nx as isize {
+            for j in 0..ny as isize {
+                coarse[(i, j)] = ((7 * i + 3 * j) as f64 * 0.37).sin() + 0.1 * (i * j) as f64;
+            }
+        }
+        let window = Window {
+            x0: 0,
+            ny,
+            values: (0..nx as isize)
+                .flat_map(|i| (0..ny as isize).map(move |j| (i, j)))
+                .map(|(i, j)| coarse[(i, j)])
+                .collect(),
+        };
+        for y_bc in [YBoundary::Neumann, YBoundary::Dirichlet] {
+            let e = Extent { nx, ny, y_bc };
+            let mut by_field = Field::zeros(lf.clone());
+            by_field
+                .raw_mut()
+                .iter_mut()
+                .enumerate()
+                .for_each(|(k, v)| *v = k as f64 * 1e-3);
+            let mut by_window = by_field.clone();
+            let start = by_field.clone();
+            e.prolong_add(&coarse, &mut by_field, 2 * ny);
+            e.prolong_add(&window, &mut by_window, 2 * ny);
+            for i in 0..2 * nx as isize {
+                let ic = i.div_euclid(2);
+                let io = if i % 2 == 0 { ic - 1 } else { ic + 1 };
+                for j in 0..2 * ny as isize {
+                    let jc = j.div_euclid(2);
+                    let jo = if j % 2 == 0 { jc - 1 } else { jc + 1 };
+                    let v = 0.5625 * e.coarse_value(&coarse, ic, jc)
+                        + 0.1875
+                            * (e.coarse_value(&coarse, io, jc) + e.coarse_value(&coarse, ic, jo))
+                        + 0.0625 * e.coarse_value(&coarse, io, jo);
+                    let want = start[(i, j)] + v;
+                    assert_eq!(
+                        by_field[(i, j)].to_bits(),
+                        want.to_bits(),
+                        "{y_bc:?} ({i}, {j})"
+                    );
+                    assert_eq!(
+                        by_window[(i, j)].to_bits(),
+                        want.to_bits(),
+                        "{y_bc:?} ({i}, {j})"
+                    );
+                }
             }
         }
     }

@@ -201,7 +201,9 @@ impl RealFft {
 /// leading principal submatrices through blocks j and j − 1, each the saddle-point system of
 /// the rows below with a symmetric positive definite velocity part and a constraint of full
 /// rank (in continuity rows 0 … j the columns of `ṽ_1 … ṽ_{j+1}` are triangular with −1 on
-/// the diagonal).
+/// the diagonal; in the top block, where `β = 0`, the `|a| I` of the `û` columns, `|a| > 0`
+/// for `k ≠ 0`, gives the full rank). Invertible is not yet stable: that no pivoting is
+/// needed is measured (the unit test's backward error against the pivoted banded LU).
 ///
 /// The solve: `w_j = W_j (b_j − B_j w_{j−1})` upwards, then `x_j = w_j − W_j B_{j+1}ᵀ x_{j+1}`
 /// downwards. 6 numbers per block against the 14 per unknown of a banded LU with pivoting
@@ -367,11 +369,14 @@ fn mean_mode(
     tmp.clear();
     tmp.extend(fu.iter().map(|z| z.re));
     tu.solve(tmp);
-    let re = std::mem::take(tmp);
+    for (uj, &r) in u.iter_mut().zip(tmp.iter()) {
+        *uj = C::new(r, 0.0);
+    }
+    tmp.clear();
     tmp.extend(fu.iter().map(|z| z.im));
     tu.solve(tmp);
-    for ((uj, &r), &i) in u.iter_mut().zip(&re).zip(tmp.iter()) {
-        *uj = C::new(r, i);
+    for (uj, &i) in u.iter_mut().zip(tmp.iter()) {
+        uj.im = i;
     }
     v.iter_mut().for_each(|x| *x = C::new(0.0, 0.0));
     if let Some(g) = g {

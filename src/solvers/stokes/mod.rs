@@ -190,9 +190,9 @@ impl StokesSolver {
     }
 
     /// Makes the operator `(c − Δ) u + ∇p` (`c ≥ 0`, finite): refactorises the Fourier
-    /// systems, drops the line multigrids (rebuilt with `c` at the next multigrid solve) and
-    /// rebuilds the net-flux profile. Nothing happens
-    /// when `c` is the current shift.
+    /// systems, rebuilds the velocity line multigrids with `c` if the multigrid method has
+    /// built them, and rebuilds the net-flux profile. Nothing happens when `c` is the
+    /// current shift.
     pub fn set_shift(&mut self, c: f64) {
         assert!(
             c >= 0.0 && c.is_finite(),

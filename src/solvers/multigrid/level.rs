@@ -36,16 +36,11 @@ pub struct Level {
 /// Values of a coarse level that a prolongation reads, by global cell index: a slab field
 /// (its halo filled) or a [`Window`].
 pub trait CoarseValues {
-    fn at(&self, i: isize, j: isize) -> f64;
     /// Rows `0..ny` of column `i`.
     fn column_rows(&self, i: isize, ny: usize) -> &[f64];
 }
 
 impl CoarseValues for Field {
-    #[inline(always)]
-    fn at(&self, i: isize, j: isize) -> f64 {
-        self[(i, j)]
-    }
     #[inline(always)]
     fn column_rows(&self, i: isize, ny: usize) -> &[f64] {
         let g = self.layout().ghost;
@@ -63,10 +58,6 @@ pub struct Window {
 }
 
 impl CoarseValues for Window {
-    #[inline(always)]
-    fn at(&self, i: isize, j: isize) -> f64 {
-        self.values[(i as usize - self.x0) * self.ny + j as usize]
-    }
     #[inline(always)]
     fn column_rows(&self, i: isize, ny: usize) -> &[f64] {
         let s = (i as usize - self.x0) * self.ny;
@@ -272,7 +263,7 @@ impl Extent {
             j = j.clamp(0, ny - 1);
             sign *= self.y_reflect();
         }
-        sign * c.at(i, j)
+        sign * c.column_rows(i, self.ny)[j as usize]
     }
 
     /// `fine += P coarse` (bilinear) on the fine field's owned cells; `self` is the coarse
